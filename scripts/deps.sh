@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian packages that mpm-service needs to build and test, when they are missing.
+# Idempotent and silent when everything is present; works as root or through sudo.
+#   scripts/deps.sh          build + test dependencies
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build pkgconf
+  libeigen3-dev           # mpm_core linear algebra
+  libgtest-dev libgmock-dev  # tests
+  libbenchmark-dev        # tests/bench
+  libcli11-dev            # mpmctl command line
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "deps.sh: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo_cmd=(sudo)
+fi
+echo "deps.sh: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq >/dev/null
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

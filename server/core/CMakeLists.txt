@@ -1,0 +1,15 @@
+# mpm_core: the physics. Links Eigen and OpenMP only (no protobuf, gRPC or assimp).
+add_library(mpm_core
+  diagnostics.cc
+  grid_update.cc
+  material.cc
+  particles.cc
+  solver.cc
+  sparse_grid.cc
+  status.cc
+  transfer.cc
+  validation.cc
+)
+target_include_directories(mpm_core PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(mpm_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE mpm_options)
+target_compile_definitions(mpm_core PUBLIC $<$<BOOL:${MPM_DOUBLE}>:MPM_DOUBLE>)

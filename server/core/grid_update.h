@@ -1,0 +1,21 @@
+// Grid update (seed section 2.2): momentum to velocity, gravity, walls.
+#pragma once
+
+#include "core/model.h"
+#include "core/sparse_grid.h"
+
+namespace mpm {
+
+// Applies one wall to a node velocity `v` (m/s). `normal` is the wall's unit normal pointing into
+// the domain. kSeparate is the seed's v - n min(n.v, 0) (seed 2.2, eq. 6); kSlip removes the
+// normal component whatever its sign; kSticky zeroes v. When a normal component is removed,
+// Coulomb friction reduces the tangential speed by friction * |removed normal speed|, never past
+// zero.
+void ApplyWall(const Wall& wall, const Vec3& normal, Vec3* v);
+
+// For every allocated node with mass: v = mv / m + dt g (seed 2.2 (1)); nodes within
+// model.bound cells of a face then get that face's wall (corner nodes get each of theirs, in
+// the order x, y, z). Nodes without mass get v = 0. Overwrites GridNode::v with velocity.
+void UpdateGrid(const Model& model, Real dt, SparseGrid* grid);
+
+}  // namespace mpm

@@ -1,0 +1,60 @@
+// Model: everything that stays constant during a run (MuJoCo's mjModel, Drake's model data).
+//
+// The domain is the box [0, resolution * dx] per axis with its grid nodes at i * dx,
+// i = 0..resolution. Nodes within `bound` cells of a face belong to that face's wall.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "core/material.h"
+#include "core/types.h"
+
+namespace mpm {
+
+// How a wall treats grid velocity at its nodes (seed section 2.2 (2) is kSeparate).
+enum class WallBehavior : std::uint8_t {
+  kSticky = 0,    // v = 0.
+  kSlip = 1,      // normal component removed, tangential kept (less friction).
+  kSeparate = 2,  // only the component into the wall is removed: v - n min(n.v, 0).
+};
+
+struct Wall {
+  WallBehavior behavior = WallBehavior::kSeparate;
+  Real friction = 0;  // Coulomb coefficient mu >= 0 on the tangential velocity.
+};
+
+// Faces in the order x-, x+, y-, y+, z-, z+.
+enum Face { kXMin = 0, kXMax, kYMin, kYMax, kZMin, kZMax };
+
+enum class TimeStepMode : std::uint8_t {
+  kFixed = 0,  // every substep at most `dt`; a frame splits into ceil(frame_dt / dt) equal ones.
+  kCfl = 1,    // dt = min(dt_max, cfl dx / max speed, wave_cfl dx / max wave speed).
+};
+
+struct TimeStepPolicy {
+  TimeStepMode mode = TimeStepMode::kFixed;
+  double dt = 1e-4;        // s, fixed mode (seed: 1e-4).
+  double cfl = 0.5;        // CFL number on particle speed, cfl mode.
+  double wave_cfl = 0.5;   // CFL number on the elastic / acoustic wave speed, cfl mode
+                           // (a fluid dropped at 32^3 blows up at 0.64, is stable at 0.5).
+  double dt_max = 1e-3;    // s, cfl mode upper bound.
+  double dt_min = 1e-8;    // s, cfl mode: a smaller step means the run has blown up.
+};
+
+struct Model {
+  Vec3i resolution{128, 128, 128};  // cells per axis (seed: 128^3)
+  Real dx = Real(1) / 128;          // cell size (m)
+  int bound = 3;                    // wall thickness in cells (seed: 3)
+  std::array<Wall, 6> walls{};      // per face, see Face
+  Vec3 gravity{0, -9.8, 0};         // m/s^2
+  TimeStepPolicy time_step;
+  double frame_dt = 1.0 / 120;      // s, duration of one frame (seed: 1/120)
+  std::vector<Material> materials{SeedFluid(), SeedElastic(), SeedSnow()};
+  // A particle moving more than this many cells in one substep is a blow-up.
+  Real runaway_cells = 2;
+
+  Vec3 Extent() const { return resolution.cast<Real>() * dx; }
+};
+
+}  // namespace mpm

@@ -1,0 +1,104 @@
+// A sparse background grid of 4x4x4-node blocks allocated only where particles are.
+//
+// Each substep the solver bins the particles by the block that holds their stencil's base
+// node (see bspline_weights.h). A particle in block b touches nodes of b and of its +1
+// neighbours along each axis, so the grid holds the particle blocks dilated by one block in the
+// positive directions. Work is proportional to the occupied blocks; the block index is a dense
+// table over the domain's blocks (4 bytes per 64 nodes) whose used entries are reset each step,
+// so a larger domain costs memory for the table only, not time.
+//
+// Particle blocks are numbered in order of first appearance in particle order, and particles
+// within a block keep their index order, so binning is deterministic. P2G runs in two parallel
+// passes without atomics: each particle block scatters into a buffer of its own (6x6x6 nodes),
+// then each grid block sums the buffers of the (up to) eight particle blocks that overlap it,
+// always in the same order, so the sums are bitwise identical for any thread count.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/types.h"
+
+namespace mpm {
+
+inline constexpr int kBlockBits = 2;
+inline constexpr int kBlockWidth = 1 << kBlockBits;  // nodes per block edge
+inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
+// Nodes per edge of a particle block's scatter buffer: the block plus the 2-node overhang of
+// the quadratic stencil.
+inline constexpr int kScatterWidth = kBlockWidth + 2;
+inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterWidth;
+
+// One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
+struct GridNode {
+  Real v[3];
+  Real m;
+};
+
+// Index of node (i, j, k), each in [0, kBlockWidth), inside a block; z runs fastest.
+inline int NodeInBlock(int i, int j, int k) {
+  return (i * kBlockWidth + j) * kBlockWidth + k;
+}
+
+class SparseGrid {
+ public:
+  struct ParticleBlock {
+    Vec3i coord;                    // block coordinate (node index >> kBlockBits)
+    std::uint32_t begin = 0;        // range in order() of this block's particles
+    std::uint32_t end = 0;
+    std::array<std::int32_t, 8> neighbor{};  // grid block slots of coord + (a, b, c), a,b,c in {0,1};
+                                             // entry (a * 4 + b * 2 + c)
+  };
+
+  // Sizes the block table for a domain of `resolution` cells per axis (nodes 0..resolution).
+  void Configure(const Vec3i& resolution);
+
+  // Bins particles at positions `x` (m) for cell size dx. Every position must satisfy
+  // 0.5 <= x / dx < resolution - 0.5 per axis so that its whole stencil lies on the grid.
+  // Node and scatter buffer contents are left undefined (P2G overwrites them).
+  void Rebuild(const std::vector<Vec3>& x, Real dx);
+
+  const std::vector<ParticleBlock>& particle_blocks() const { return particle_blocks_; }
+  // Particle indices grouped by particle block (see ParticleBlock::begin/end).
+  const std::vector<std::uint32_t>& order() const { return order_; }
+  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest.
+  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterNodes; }
+  const Vec4* scatter_buffer(int pb) const {
+    return scatter_.data() + std::size_t(pb) * kScatterNodes;
+  }
+  // The particle blocks whose buffers overlap grid block `slot`: entry (a * 4 + b * 2 + c) is the
+  // particle block at coord - (a, b, c), or -1.
+  const std::array<std::int32_t, 8>& sources(int slot) const { return sources_[slot]; }
+
+  int num_blocks() const { return static_cast<int>(block_coords_.size()); }
+  const Vec3i& block_coord(int slot) const { return block_coords_[slot]; }
+  GridNode* block_nodes(int slot) { return nodes_.data() + std::size_t(slot) * kBlockNodes; }
+  const GridNode* block_nodes(int slot) const {
+    return nodes_.data() + std::size_t(slot) * kBlockNodes;
+  }
+  // Grid block slot holding node `node`, or -1 if that block is not allocated.
+  int FindBlock(const Vec3i& node) const;
+
+  const Vec3i& resolution() const { return resolution_; }
+
+ private:
+  std::int64_t Key(const Vec3i& block) const {
+    return (std::int64_t(block(0)) * blocks_(1) + block(1)) * blocks_(2) + block(2);
+  }
+  int AddBlock(const Vec3i& block);
+
+  Vec3i resolution_{0, 0, 0};
+  Vec3i blocks_{0, 0, 0};                 // blocks per axis in the table
+  std::vector<std::int32_t> slot_of_key_; // dense table: grid block slot or -1
+  std::vector<std::int32_t> pblock_of_slot_;  // grid slot -> particle block index or -1
+  std::vector<Vec3i> block_coords_;       // per grid slot
+  std::vector<GridNode> nodes_;           // kBlockNodes per grid slot
+  std::vector<ParticleBlock> particle_blocks_;
+  std::vector<std::uint32_t> order_;
+  std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
+  std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
+  std::vector<std::int32_t> particle_pblock_;  // per particle, scratch
+};
+
+}  // namespace mpm

@@ -1,0 +1,227 @@
+#include "core/transfer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/bspline_weights.h"
+#include "core/constitutive/corotated.h"
+#include "core/constitutive/fluid.h"
+#include "core/constitutive/snow.h"
+#include "core/svd3.h"
+
+namespace mpm {
+namespace {
+
+// A block's particles touch nodes [0, 6) per axis relative to the block's first node.
+constexpr int kLocal = kScatterWidth;
+
+// (momentum or velocity xyz, mass) per node of a particle block's neighbourhood.
+using LocalBuffer = Vec4[kLocal][kLocal][kLocal];
+
+inline Vec4 Extend(const Vec3& v, Real w) { return Vec4(v(0), v(1), v(2), w); }
+
+// The grid node that local buffer node (i, j, k) of particle block `pb` maps to.
+inline int NeighborOf(int i, int j, int k) {
+  return (i >> kBlockBits) * 4 + (j >> kBlockBits) * 2 + (k >> kBlockBits);
+}
+inline int NodeOf(int i, int j, int k) {
+  constexpr int m = kBlockWidth - 1;
+  return NodeInBlock(i & m, j & m, k & m);
+}
+
+// Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
+inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
+  return s.base - block * kBlockWidth;
+}
+
+// Updates F (and Jp) of a solid particle and returns P(F) F^T; the fluid's comes from J.
+inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat3* f, Real* jp,
+                                Real j) {
+  if (mat.type == MaterialType::kFluid) return fluid::KirchhoffStress(mat.bulk_modulus, j);
+  *f = (Mat3::Identity() + dt * c) * *f;
+  Mat3 u, v;
+  Vec3 sigma;
+  Svd3(*f, &u, &sigma, &v);
+  Real mu = mat.Mu(), lambda = mat.Lambda();
+  if (mat.type == MaterialType::kSnow) {
+    // Hardening uses the Jp of the previous step, as the seed does.
+    const Real h = snow::Hardening(mat.hardening, *jp);
+    mu *= h;
+    lambda *= h;
+    *jp = snow::ProjectPlasticity(&sigma, *jp, mat.theta_c, mat.theta_s);
+    *f = u * sigma.asDiagonal() * v.transpose();
+  }
+  return corotated::KirchhoffStress(*f, u, sigma, v, mu, lambda);
+}
+
+}  // namespace
+
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid) {
+  const Real dx = model.dx;
+  const Real inv_dx = 1 / dx;
+  const Real stress_scale = -dt * 4 * inv_dx * inv_dx;
+  const auto& blocks = grid->particle_blocks();
+  const auto& order = grid->order();
+  Particles& ps = *particles;
+  const int num_pblocks = static_cast<int>(blocks.size());
+  const int num_blocks = grid->num_blocks();
+  ParticleFault fault;
+
+#pragma omp parallel
+  {
+    // Pass 1: each particle block scatters into its own buffer, in particle order.
+    ParticleFault local_fault;
+#pragma omp for schedule(dynamic, 1)
+    for (int bi = 0; bi < num_pblocks; ++bi) {
+      const SparseGrid::ParticleBlock& pb = blocks[bi];
+      LocalBuffer& local = *reinterpret_cast<LocalBuffer*>(grid->scatter_buffer(bi));
+      std::memset(static_cast<void*>(local), 0, sizeof(LocalBuffer));
+      for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
+        const std::uint32_t p = order[oi];
+        const Material& mat = model.materials[ps.material[p]];
+        const Mat3 tau = StressAndPlasticity(mat, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
+        if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
+            p < local_fault.particle)
+          local_fault = {p, "non-finite deformation gradient"};
+
+        const Real mass = ps.mass[p];
+        const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
+        // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx);
+        // node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3.
+        const Mat3 a = ((stress_scale * ps.vol0[p]) * tau + mass * ps.c[p]) * dx;
+        const Vec4 q = Extend(mass * ps.v[p] - a * s.fx, mass);
+        const Vec4 a0 = Extend(a.col(0), 0), a1 = Extend(a.col(1), 0), a2 = Extend(a.col(2), 0);
+        const Vec3i lb = LocalBase(s, pb.coord);
+        for (int i = 0; i < 3; ++i) {
+          const Vec4 qi = q + Real(i) * a0;
+          for (int j = 0; j < 3; ++j) {
+            const Vec4 qj = qi + Real(j) * a1;
+            const Real wij = s.w[0][i] * s.w[1][j];
+            Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
+            row[0] += (wij * s.w[2][0]) * qj;
+            row[1] += (wij * s.w[2][1]) * (qj + a2);
+            row[2] += (wij * s.w[2][2]) * (qj + Real(2) * a2);
+          }
+        }
+      }
+    }
+#pragma omp critical(mpm_p2g_fault)
+    fault.Merge(local_fault);
+
+    // Pass 2: each grid block sums the buffers overlapping it, sources in a fixed order.
+#pragma omp for schedule(dynamic, 4)
+    for (int slot = 0; slot < num_blocks; ++slot) {
+      GridNode* nodes = grid->block_nodes(slot);
+      Vec4 sum[kBlockNodes];
+      for (Vec4& n : sum) n.setZero();
+      const auto& sources = grid->sources(slot);
+      for (int n = 0; n < 8; ++n) {
+        if (sources[n] < 0) continue;
+        const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid->scatter_buffer(sources[n]));
+        // The source block sits one block lower along each axis whose offset bit is set; only
+        // its 2-node overhang reaches this block there.
+        const int oi = (n >> 2) * kBlockWidth, oj = ((n >> 1) & 1) * kBlockWidth, ok = (n & 1) * kBlockWidth;
+        const int ni = kLocal - oi < kBlockWidth ? kLocal - oi : kBlockWidth;
+        const int nj = kLocal - oj < kBlockWidth ? kLocal - oj : kBlockWidth;
+        const int nk = kLocal - ok < kBlockWidth ? kLocal - ok : kBlockWidth;
+        for (int i = 0; i < ni; ++i)
+          for (int j = 0; j < nj; ++j)
+            for (int k = 0; k < nk; ++k) sum[NodeInBlock(i, j, k)] += src[oi + i][oj + j][ok + k];
+      }
+      for (int n = 0; n < kBlockNodes; ++n) {
+        nodes[n].v[0] = sum[n](0);
+        nodes[n].v[1] = sum[n](1);
+        nodes[n].v[2] = sum[n](2);
+        nodes[n].m = sum[n](3);
+      }
+    }
+  }
+  return fault;
+}
+
+GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
+                                    Particles* particles) {
+  const Real dx = model.dx;
+  const Real inv_dx = 1 / dx;
+  const Real runaway_speed = model.runaway_cells * dx / dt;
+  const Vec3 lo = Vec3::Constant(dx);
+  const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
+  const auto& blocks = grid.particle_blocks();
+  const auto& order = grid.order();
+  Particles& ps = *particles;
+  const int count = static_cast<int>(blocks.size());
+  GridToParticleResult result;
+
+#pragma omp parallel
+  {
+    GridToParticleResult local_result;
+    alignas(64) LocalBuffer local;
+#pragma omp for schedule(dynamic, 1)
+    for (int bi = 0; bi < count; ++bi) {
+      const SparseGrid::ParticleBlock& pb = blocks[bi];
+      // Gather the velocities of the 6x6x6 nodes this block's particles read.
+      for (int i = 0; i < kLocal; ++i)
+        for (int j = 0; j < kLocal; ++j)
+          for (int k = 0; k < kLocal; ++k) {
+            const GridNode& src = grid.block_nodes(pb.neighbor[NeighborOf(i, j, k)])[NodeOf(i, j, k)];
+            local[i][j][k] = Vec4(src.v[0], src.v[1], src.v[2], 0);
+          }
+
+      for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
+        const std::uint32_t p = order[oi];
+        const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
+        const Vec3i lb = LocalBase(s, pb.coord);
+        // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
+        // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
+        Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
+        for (int i = 0; i < 3; ++i) {
+          Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
+          for (int j = 0; j < 3; ++j) {
+            const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
+            const Vec4 w1 = s.w[2][1] * row[1];
+            const Vec4 w2 = s.w[2][2] * row[2];
+            const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
+            const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
+            bi_sum += s.w[1][j] * a;
+            bj += (s.w[1][j] * Real(j)) * a;
+            bk += s.w[1][j] * ak;
+          }
+          v += s.w[0][i] * bi_sum;
+          m0 += (s.w[0][i] * Real(i)) * bi_sum;
+          m1 += s.w[0][i] * bj;
+          m2 += s.w[0][i] * bk;
+        }
+        const Vec3 vp = v.head<3>();
+        Mat3 b;
+        b.col(0) = m0.head<3>();
+        b.col(1) = m1.head<3>();
+        b.col(2) = m2.head<3>();
+        b -= vp * s.fx.transpose();
+        const Mat3 c = (4 * inv_dx) * b;  // (4 / dx^2) sum w v (x_i - x_p)^T
+        ps.v[p] = vp;
+        ps.c[p] = c;
+        ps.x[p] = (ps.x[p] + dt * vp).cwiseMax(lo).cwiseMin(hi);
+        if (model.materials[ps.material[p]].type == MaterialType::kFluid)
+          ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
+
+        const Real speed = vp.norm();
+        local_result.max_speed = std::max(local_result.max_speed, speed);
+        if (p < local_result.fault.particle) {
+          if (!std::isfinite(speed + c.sum() + ps.j[p]))
+            local_result.fault = {p, "non-finite velocity"};
+          else if (speed > runaway_speed)
+            local_result.fault = {p, "runaway velocity"};
+        }
+      }
+    }
+#pragma omp critical(mpm_g2p_result)
+    {
+      result.max_speed = std::max(result.max_speed, local_result.max_speed);
+      result.fault.Merge(local_result.fault);
+    }
+  }
+  return result;
+}
+
+}  // namespace mpm

@@ -1,0 +1,48 @@
+// Particle-grid transfers of MLS-MPM (seed sections 2.1 and 2.3; Hu et al. 2018, "A moving
+// least squares material point method with displacement discontinuity and two-way rigid body
+// coupling", eq. 16-17, 29).
+//
+// Both run in parallel with OpenMP and give bitwise identical results for any thread count:
+// P2G scatters each particle block into a buffer of its own and then sums the buffers per grid
+// block in a fixed order (see sparse_grid.h); G2P only reads the grid.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include "core/model.h"
+#include "core/particles.h"
+#include "core/sparse_grid.h"
+
+namespace mpm {
+
+// The first particle (lowest index) found with a non-finite or runaway value in a stage.
+struct ParticleFault {
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::uint32_t particle = kNone;
+  const char* what = "";  // e.g. "non-finite deformation gradient"
+  bool any() const { return particle != kNone; }
+  void Merge(const ParticleFault& other) {
+    if (other.particle < particle) *this = other;
+  }
+};
+
+// P2G. For elastic and snow particles updates F <- (I + dt C) F (seed 2.1, eq. 2) and, for snow,
+// projects plasticity (constitutive/snow.h). Then scatters to every stencil node i
+//   m_i  += w_ip m_p
+//   mv_i += w_ip (m_p v_p + (m_p C_p - (4 dt / dx^2) V0_p P(F_p) F_p^T) (x_i - x_p))
+// (seed 2.1, eq. 3-4). `grid` must have been rebuilt on the particles' current positions.
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid);
+
+struct GridToParticleResult {
+  Real max_speed = 0;  // m/s, largest |v_p| after the update
+  ParticleFault fault;
+};
+
+// G2P (seed 2.3): v_p = sum w_ip v_i, C_p = (4 / dx^2) sum w_ip v_i (x_i - x_p)^T,
+// x_p += dt v_p, and for fluid J_p <- (1 + dt tr C_p) J_p (seed 2.1 (1)). Positions are kept
+// at least one cell inside the domain so every stencil stays on the grid.
+GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
+                                    Particles* particles);
+
+}  // namespace mpm

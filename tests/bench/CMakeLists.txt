@@ -1,0 +1,2 @@
+add_executable(mpm_bench mpm_bench.cc)
+target_link_libraries(mpm_bench PRIVATE mpm_scene mpm_core mpm_options)

@@ -1,0 +1,193 @@
+// The sparse grid against a dense reference grid, plus its binning invariants.
+#include "core/sparse_grid.h"
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "core/bspline_weights.h"
+#include "core/constitutive/corotated.h"
+#include "core/constitutive/fluid.h"
+#include "core/grid_update.h"
+#include "core/solver.h"
+#include "core/svd3.h"
+#include "test_particles.h"
+
+namespace mpm {
+namespace {
+
+// A plain dense MLS-MPM substep written as directly as the seed's equations, in double:
+// P2G over all particles into (n+1)^3 nodes, grid update, G2P. Fluid and elastic only.
+void DenseReferenceStep(const Model& model, double dt, Particles* ps) {
+  const int n = model.resolution(0) + 1;
+  const double dx = model.dx, inv_dx = 1 / dx;
+  std::vector<Eigen::Vector4d> grid(std::size_t(n) * n * n, Eigen::Vector4d::Zero());
+  auto at = [&](const Vec3i& i) -> Eigen::Vector4d& { return grid[(std::size_t(i(0)) * n + i(1)) * n + i(2)]; };
+  for (std::size_t p = 0; p < ps->size(); ++p) {
+    const Material& mat = model.materials[ps->material[p]];
+    Mat3 tau;
+    if (mat.type == MaterialType::kFluid) {
+      tau = fluid::KirchhoffStress(mat.bulk_modulus, ps->j[p]);
+    } else {
+      ps->f[p] = (Mat3::Identity() + Real(dt) * ps->c[p]) * ps->f[p];
+      Mat3 u, v;
+      Vec3 sigma;
+      Svd3(ps->f[p], &u, &sigma, &v);
+      tau = corotated::KirchhoffStress(ps->f[p], u, sigma, v, mat.Mu(), mat.Lambda());
+    }
+    const Eigen::Matrix3d affine = -dt * 4 * inv_dx * inv_dx * ps->vol0[p] * tau.cast<double>() +
+                                   double(ps->mass[p]) * ps->c[p].cast<double>();
+    const BSplineStencil s = QuadraticStencil(ps->x[p] * Real(inv_dx));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) {
+          const Vec3i node = s.base + Vec3i(i, j, k);
+          const double w = double(s.w[0][i]) * s.w[1][j] * s.w[2][k];
+          const Eigen::Vector3d dpos = (node.cast<double>() * dx - ps->x[p].cast<double>());
+          const Eigen::Vector3d mom = double(ps->mass[p]) * ps->v[p].cast<double>() + affine * dpos;
+          at(node) += w * Eigen::Vector4d(mom(0), mom(1), mom(2), ps->mass[p]);
+        }
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        Eigen::Vector4d& g = at(Vec3i(i, j, k));
+        if (g(3) <= 0) continue;
+        Vec3 v = (g.head<3>() / g(3) + dt * model.gravity.cast<double>()).cast<Real>();
+        const Vec3i idx(i, j, k);
+        for (int a = 0; a < 3; ++a) {
+          if (idx(a) < model.bound) ApplyWall(model.walls[2 * a], Vec3::Unit(a), &v);
+          if (idx(a) > model.resolution(a) - model.bound)
+            ApplyWall(model.walls[2 * a + 1], -Vec3::Unit(a), &v);
+        }
+        g.head<3>() = v.cast<double>();
+      }
+  for (std::size_t p = 0; p < ps->size(); ++p) {
+    const BSplineStencil s = QuadraticStencil(ps->x[p] * Real(inv_dx));
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) {
+          const Vec3i node = s.base + Vec3i(i, j, k);
+          const double w = double(s.w[0][i]) * s.w[1][j] * s.w[2][k];
+          const Eigen::Vector3d vi = at(node).head<3>();
+          const Eigen::Vector3d dpos = node.cast<double>() * dx - ps->x[p].cast<double>();
+          v += w * vi;
+          c += 4 * inv_dx * inv_dx * w * vi * dpos.transpose();
+        }
+    ps->v[p] = v.cast<Real>();
+    ps->c[p] = c.cast<Real>();
+    if (model.materials[ps->material[p]].type == MaterialType::kFluid)
+      ps->j[p] = fluid::UpdateJ(ps->j[p], ps->c[p], Real(dt));
+    ps->x[p] += Real(dt) * ps->v[p];
+  }
+}
+
+Particles MixedParticles(unsigned seed, int n) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(0.15, 0.85), vel(-0.5, 0.5);
+  Particles ps;
+  const Real vol = std::pow(Real(1) / 64, Real(3));
+  for (int i = 0; i < n; ++i)
+    ps.Add(Vec3(Real(pos(rng)), Real(pos(rng)), Real(pos(rng))),
+           Vec3(Real(vel(rng)), Real(vel(rng)), Real(vel(rng))), vol, vol,
+           static_cast<std::uint16_t>(i % 2), 0);
+  return ps;
+}
+
+TEST(SparseGridTest, MatchesDenseReferenceGrid) {
+  Model model;
+  model.resolution = Vec3i::Constant(32);
+  model.dx = Real(1) / 32;
+  Particles sparse = MixedParticles(11, 3000);
+  // Particles near the walls too, so the boundary rows are compared.
+  for (int i = 0; i < 50; ++i) sparse.x[i](1) = Real(0.07 + 0.001 * i);
+  Particles dense = sparse;
+  State state;
+  state.particles = sparse;
+  Workspace ws;
+  const double dt = 2e-4;
+  for (int step = 0; step < 10; ++step) {
+    ASSERT_TRUE(Step(model, dt, &state, &ws).ok());
+    DenseReferenceStep(model, dt, &dense);
+  }
+  double max_dv = 0, max_dx = 0, max_dc = 0;
+  for (std::size_t p = 0; p < dense.size(); ++p) {
+    max_dv = std::max(max_dv, double((state.particles.v[p] - dense.v[p]).norm()));
+    max_dx = std::max(max_dx, double((state.particles.x[p] - dense.x[p]).norm()));
+    max_dc = std::max(max_dc, double((state.particles.c[p] - dense.c[p]).norm()));
+  }
+  std::printf("max |dv| %.3g m/s, |dx| %.3g m, |dC| %.3g 1/s\n", max_dv, max_dx, max_dc);
+  // Velocities are O(1 m/s); the sparse grid differs only in summation order and precision.
+  EXPECT_LT(max_dv, 1e-4);
+  EXPECT_LT(max_dx, 5e-7);  // a few float ulps at |x| ~ 0.85
+  EXPECT_LT(max_dc, 1e-2);  // C carries the 4 / dx amplification
+}
+
+TEST(SparseGridTest, BinsEveryParticleOnceInIndexOrder) {
+  Particles ps = MixedParticles(12, 5000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  std::vector<int> seen(ps.size(), 0);
+  for (const auto& pb : grid.particle_blocks()) {
+    for (std::uint32_t i = pb.begin; i < pb.end; ++i) {
+      const std::uint32_t p = grid.order()[i];
+      ++seen[p];
+      if (i > pb.begin) {
+        EXPECT_LT(grid.order()[i - 1], p);  // stable within a block
+      }
+      for (int a = 0; a < 3; ++a)
+        EXPECT_EQ(int(std::floor(ps.x[p](a) * 64 - 0.5f)) >> kBlockBits, pb.coord(a));
+    }
+    // All eight blocks it scatters into are allocated at the expected coordinates.
+    for (int n = 0; n < 8; ++n)
+      EXPECT_EQ(grid.block_coord(pb.neighbor[n]), pb.coord + Vec3i(n >> 2, (n >> 1) & 1, n & 1));
+  }
+  for (int s : seen) ASSERT_EQ(s, 1);
+}
+
+TEST(SparseGridTest, SourcesAreExactlyTheBlocksThatScatterIntoEachBlock) {
+  Particles ps = MixedParticles(13, 5000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  std::size_t pairs = 0;
+  for (int slot = 0; slot < grid.num_blocks(); ++slot)
+    for (int n = 0; n < 8; ++n) {
+      const int src = grid.sources(slot)[n];
+      if (src < 0) continue;
+      ++pairs;
+      EXPECT_EQ(grid.particle_blocks()[src].neighbor[n], slot);
+    }
+  EXPECT_EQ(pairs, 8 * grid.particle_blocks().size());
+}
+
+TEST(SparseGridTest, AllocatesTheSameBlocksWhateverTheDomainSize) {
+  Particles ps = MixedParticles(14, 2000);
+  for (auto& x : ps.x) x *= 0.5f;  // keep inside both domains at dx = 1/128
+  SparseGrid small, large;
+  small.Configure(Vec3i::Constant(128));
+  large.Configure(Vec3i::Constant(512));
+  small.Rebuild(ps.x, Real(1) / 128);
+  large.Rebuild(ps.x, Real(1) / 128);
+  EXPECT_EQ(small.num_blocks(), large.num_blocks());
+  EXPECT_EQ(small.particle_blocks().size(), large.particle_blocks().size());
+  EXPECT_LT(small.num_blocks(), 128 * 128 * 128 / kBlockNodes / 4);
+}
+
+TEST(SparseGridTest, RebuildResetsBlocksThatEmptied) {
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(32));
+  grid.Rebuild({Vec3(0.2f, 0.2f, 0.2f)}, Real(1) / 32);
+  EXPECT_GE(grid.FindBlock(Vec3i(6, 6, 6)), 0);
+  grid.Rebuild({Vec3(0.8f, 0.8f, 0.8f)}, Real(1) / 32);
+  EXPECT_EQ(grid.FindBlock(Vec3i(6, 6, 6)), -1);
+  EXPECT_EQ(grid.num_blocks(), 8);
+}
+
+}  // namespace
+}  // namespace mpm

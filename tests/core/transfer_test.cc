@@ -1,0 +1,174 @@
+// P2G and G2P: conservation and APIC exactness (Jiang et al. 2015: affine fields are exact).
+#include "core/transfer.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/grid_update.h"
+#include "core/sparse_grid.h"
+#include "test_particles.h"
+
+namespace mpm {
+namespace {
+
+// Random fluid particles (J = 1, so no stress) in the middle of a 32^3 domain.
+Particles RandomParticles(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(0.3, 0.7), vel(-1, 1), mass(0.5, 2);
+  Particles ps;
+  for (int i = 0; i < n; ++i) {
+    const Real m = Real(mass(rng)) * 1e-5f;
+    ps.Add(Vec3(Real(pos(rng)), Real(pos(rng)), Real(pos(rng))),
+           Vec3(Real(vel(rng)), Real(vel(rng)), Real(vel(rng))), m, m, 0, 0);
+  }
+  return ps;
+}
+
+struct Totals {
+  double mass = 0;
+  Vec3d momentum = Vec3d::Zero();
+};
+
+Totals GridTotals(const SparseGrid& grid) {
+  Totals t;
+  for (int s = 0; s < grid.num_blocks(); ++s)
+    for (int n = 0; n < kBlockNodes; ++n) {
+      const GridNode& node = grid.block_nodes(s)[n];
+      t.mass += node.m;
+      t.momentum += Vec3d(node.v[0], node.v[1], node.v[2]);
+    }
+  return t;
+}
+
+Totals ParticleTotals(const Particles& ps) {
+  Totals t;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    t.mass += ps.mass[p];
+    t.momentum += (ps.v[p] * ps.mass[p]).cast<double>();
+  }
+  return t;
+}
+
+TEST(TransferTest, P2GConservesMassAndMomentum) {
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(2000, 1);
+  // Give the particles random affine matrices too: they must not create net momentum.
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-5, 5);
+  for (auto& c : ps.c) c = Mat3::NullaryExpr([&] { return Real(u(rng)); });
+  const Totals before = ParticleTotals(ps);
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &ps, &grid).any());
+  const Totals after = GridTotals(grid);
+  EXPECT_NEAR(after.mass, before.mass, 1e-6 * before.mass);
+  EXPECT_LT((after.momentum - before.momentum).norm(), 1e-5 * before.mass);
+}
+
+TEST(TransferTest, RoundTripConservesMomentumWithoutForces) {
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(2000, 3);
+  const Totals before = ParticleTotals(ps);
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &ps, &grid).any());
+  UpdateGrid(model, 1e-4f, &grid);
+  ASSERT_FALSE(GridToParticle(model, 1e-4f, grid, &ps).fault.any());
+  const Totals after = ParticleTotals(ps);
+  EXPECT_EQ(after.mass, before.mass);
+  EXPECT_LT((after.momentum - before.momentum).norm(), 1e-5 * before.mass);
+}
+
+// Every particle carries the affine field v(x) = A x + b with C = A; P2G then G2P must return
+// v(x_p) and C = A for any sampling (the quadratic B-spline's D = dx^2 / 4 I).
+void ExpectAffineFieldSurvives(const Mat3& a, const Vec3& b) {
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(500, 4);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.v[p] = a * ps.x[p] + b;
+    ps.c[p] = a;
+  }
+  const std::vector<Vec3> x0 = ps.x;
+  const Real dt = 1e-4f;
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, dt, &ps, &grid).any());
+  UpdateGrid(model, dt, &grid);
+  ASSERT_FALSE(GridToParticle(model, dt, grid, &ps).fault.any());
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    const Vec3 expected_v = a * x0[p] + b;
+    ASSERT_LT((ps.v[p] - expected_v).norm(), 2e-5f) << "particle " << p;
+    ASSERT_LT((ps.c[p] - a).norm(), 2e-3f * (1 + a.norm())) << "particle " << p;
+    ASSERT_LT((ps.x[p] - (x0[p] + dt * expected_v)).norm(), 1e-6f) << "particle " << p;
+  }
+}
+
+TEST(TransferTest, UniformVelocityIsExact) {
+  ExpectAffineFieldSurvives(Mat3::Zero(), Vec3(0.3f, -1.2f, 0.7f));
+}
+
+TEST(TransferTest, RigidRotationIsExact) {
+  const Vec3 omega(0.5f, -2.0f, 1.0f), centre(0.5f, 0.5f, 0.5f);
+  Mat3 skew;
+  skew << 0, -omega(2), omega(1), omega(2), 0, -omega(0), -omega(1), omega(0), 0;
+  ExpectAffineFieldSurvives(skew, -skew * centre);
+}
+
+TEST(TransferTest, UniformVelocityGivesZeroAffineMatrix) {
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(300, 5);
+  for (auto& v : ps.v) v = Vec3(1, 2, 3);
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &ps, &grid).any());
+  UpdateGrid(model, 1e-4f, &grid);
+  ASSERT_FALSE(GridToParticle(model, 1e-4f, grid, &ps).fault.any());
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    EXPECT_LT((ps.v[p] - Vec3(1, 2, 3)).norm(), 1e-5f);
+    EXPECT_LT(ps.c[p].norm(), 2e-3f);
+    EXPECT_NEAR(ps.j[p], 1, 1e-6f);  // tr C ~ 0 keeps the fluid's J
+  }
+}
+
+TEST(TransferTest, FluidJFollowsTraceOfC) {
+  // A uniform expansion v = e (x - c) has tr C = 3 e: J grows by (1 + 3 e dt) per step.
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(200, 6);
+  const Real e = 0.5f, dt = 1e-3f;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.v[p] = e * (ps.x[p] - Vec3::Constant(0.5f));
+    ps.c[p] = e * Mat3::Identity();
+  }
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, dt, &ps, &grid).any());
+  UpdateGrid(model, dt, &grid);
+  ASSERT_FALSE(GridToParticle(model, dt, grid, &ps).fault.any());
+  for (std::size_t p = 0; p < ps.size(); ++p) EXPECT_NEAR(ps.j[p], 1 + 3 * e * dt, 1e-5f);
+}
+
+TEST(TransferTest, NonFiniteVelocityIsReportedWithLowestParticle) {
+  const Model model = testing::WeightlessModel(32);
+  Particles ps = RandomParticles(300, 7);
+  ps.v[17] = Vec3::Constant(std::numeric_limits<Real>::quiet_NaN());
+  ps.v[250] = Vec3::Constant(std::numeric_limits<Real>::infinity());
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ParticleToGrid(model, 1e-4f, &ps, &grid);
+  UpdateGrid(model, 1e-4f, &grid);
+  const GridToParticleResult r = GridToParticle(model, 1e-4f, grid, &ps);
+  ASSERT_TRUE(r.fault.any());
+  // The NaN spreads to neighbours through the grid; the lowest index among them is reported.
+  EXPECT_LE(r.fault.particle, 17u);
+  EXPECT_STREQ(r.fault.what, "non-finite velocity");
+}
+
+}  // namespace
+}  // namespace mpm
