@@ -13,3 +13,4 @@ endfunction()
 set(MPM_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH "Seed meshes for tests and benchmarks")
 
 add_subdirectory(core)
+add_subdirectory(scene)

@@ -8,8 +8,6 @@
 // sum_i w_i (i - fx) = 0.
 #pragma once
 
-#include <cmath>
-
 #include "core/types.h"
 
 namespace mpm {
@@ -20,12 +18,13 @@ struct BSplineStencil {
   Real w[3][3];  // w[axis][k] for node base + k
 };
 
-// Computes the stencil of a position given in grid units (x / dx).
+// Computes the stencil of a position given in grid units (x / dx), x / dx >= 0.5 per axis
+// (true for every particle inside the domain), so truncation is the floor.
 inline BSplineStencil QuadraticStencil(const Vec3& x_grid) {
   BSplineStencil s;
   for (int a = 0; a < 3; ++a) {
-    const Real b = std::floor(x_grid(a) - Real(0.5));
-    s.base(a) = static_cast<int>(b);
+    s.base(a) = static_cast<int>(x_grid(a) - Real(0.5));
+    const Real b = static_cast<Real>(s.base(a));
     const Real f = x_grid(a) - b;
     s.fx(a) = f;
     s.w[a][0] = Real(0.5) * (Real(1.5) - f) * (Real(1.5) - f);

@@ -41,24 +41,46 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
 
   const std::size_t n = x.size();
   const Real inv_dx = 1 / dx;
-  particle_pblock_.resize(n);
+  keys_.resize(n);
+  reach_.resize(n);
 
-  // Assign each particle to the block of its stencil base, numbering blocks on first sight.
-  for (std::size_t p = 0; p < n; ++p) {
+  // The key of each particle's block (truncation is the floor: x / dx >= 0.5).
+  const int num = static_cast<int>(n);
+#pragma omp parallel for schedule(static)
+  for (int p = 0; p < num; ++p) {
     Vec3i block;
-    for (int a = 0; a < 3; ++a)
-      block(a) = static_cast<int>(std::floor(x[p](a) * inv_dx - Real(0.5))) >> kBlockBits;
+    int reach = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
+      block(a) = base >> kBlockBits;
+      reach = (reach << 1) | ((base & (kBlockWidth - 1)) >= kBlockWidth - 2);
+    }
+    keys_[p] = Key(block);
+    reach_[p] = static_cast<std::uint8_t>(reach);
+  }
+
+  // Runs of equal keys (long ones: the solver keeps particles sorted by block), each assigned
+  // to its block, numbering blocks on first sight.
+  runs_.clear();
+  for (std::size_t p = 0; p < n;) {
+    const std::int64_t key = keys_[p];
+    std::uint8_t reach = reach_[p];
+    std::size_t q = p + 1;
+    for (; q < n && keys_[q] == key; ++q) reach |= reach_[q];
+    const Vec3i block = Decode(key);
     const int slot = AddBlock(block);
     std::int32_t& pb = pblock_of_slot_[slot];
     if (pb < 0) {
       pb = static_cast<std::int32_t>(particle_blocks_.size());
-      particle_blocks_.push_back(ParticleBlock{block, 0, 0, {}});
+      particle_blocks_.push_back(ParticleBlock{block, 0, 0, {}, 0});
     }
-    particle_blocks_[pb].end++;  // count for now
-    particle_pblock_[p] = pb;
+    particle_blocks_[pb].end += static_cast<std::uint32_t>(q - p);  // count for now
+    particle_blocks_[pb].reach |= reach;
+    runs_.push_back({static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(q), pb});
+    p = q;
   }
 
-  // Counts to ranges, then a stable counting sort of particle indices.
+  // Counts to ranges, then a stable counting sort of particle indices, one run at a time.
   std::uint32_t offset = 0;
   for (ParticleBlock& pb : particle_blocks_) {
     const std::uint32_t count = pb.end;
@@ -66,12 +88,19 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     offset += count;
   }
   order_.resize(n);
-  for (std::size_t p = 0; p < n; ++p)
-    order_[particle_blocks_[particle_pblock_[p]].end++] = static_cast<std::uint32_t>(p);
+  for (const Run& r : runs_) {
+    std::uint32_t* out = order_.data() + particle_blocks_[r.pblock].end;
+    for (std::uint32_t p = r.begin; p < r.end; ++p) *out++ = p;
+    particle_blocks_[r.pblock].end += r.end - r.begin;
+  }
 
-  // Dilate by one block in +x, +y, +z, recording who scatters into each grid block.
+  // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each.
   for (std::size_t i = 0; i < particle_blocks_.size(); ++i) {
     for (int nb = 0; nb < 8; ++nb) {
+      if (nb & ~particle_blocks_[i].reach) {
+        particle_blocks_[i].neighbor[nb] = -1;
+        continue;
+      }
       const Vec3i shift(nb >> 2, (nb >> 1) & 1, nb & 1);
       const int slot = AddBlock(particle_blocks_[i].coord + shift);
       particle_blocks_[i].neighbor[nb] = slot;

@@ -1,9 +1,9 @@
 // A sparse background grid of 4x4x4-node blocks allocated only where particles are.
 //
 // Each substep the solver bins the particles by the block that holds their stencil's base
-// node (see bspline_weights.h). A particle in block b touches nodes of b and of its +1
-// neighbours along each axis, so the grid holds the particle blocks dilated by one block in the
-// positive directions. Work is proportional to the occupied blocks; the block index is a dense
+// node (see bspline_weights.h). A particle in block b touches nodes of b and, when its base is
+// in b's last two nodes along an axis, of the +1 neighbour along that axis; the grid holds the
+// particle blocks and exactly the neighbours their particles reach. Work is proportional to the occupied blocks; the block index is a dense
 // table over the domain's blocks (4 bytes per 64 nodes) whose used entries are reset each step,
 // so a larger domain costs memory for the table only, not time.
 //
@@ -31,7 +31,7 @@ inline constexpr int kScatterWidth = kBlockWidth + 2;
 inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterWidth;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
-struct GridNode {
+struct alignas(4 * sizeof(Real)) GridNode {
   Real v[3];
   Real m;
 };
@@ -47,8 +47,11 @@ class SparseGrid {
     Vec3i coord;                    // block coordinate (node index >> kBlockBits)
     std::uint32_t begin = 0;        // range in order() of this block's particles
     std::uint32_t end = 0;
-    std::array<std::int32_t, 8> neighbor{};  // grid block slots of coord + (a, b, c), a,b,c in {0,1};
-                                             // entry (a * 4 + b * 2 + c)
+    // Grid block slots of coord + (a, b, c), a, b, c in {0, 1}, entry a * 4 + b * 2 + c; -1
+    // where none of this block's particles reaches that neighbour (a particle reaches the +1
+    // block along an axis when its stencil base is in the block's last two nodes).
+    std::array<std::int32_t, 8> neighbor{};
+    std::uint8_t reach = 0;  // bit 2: +x, bit 1: +y, bit 0: +z reached by some particle
   };
 
   // Sizes the block table for a domain of `resolution` cells per axis (nodes 0..resolution).
@@ -86,7 +89,17 @@ class SparseGrid {
   std::int64_t Key(const Vec3i& block) const {
     return (std::int64_t(block(0)) * blocks_(1) + block(1)) * blocks_(2) + block(2);
   }
+  Vec3i Decode(std::int64_t key) const {
+    const int k = static_cast<int>(key % blocks_(2));
+    key /= blocks_(2);
+    return Vec3i(static_cast<int>(key / blocks_(1)), static_cast<int>(key % blocks_(1)), k);
+  }
   int AddBlock(const Vec3i& block);
+
+  struct Run {  // particles [begin, end) all in particle block `pblock`
+    std::uint32_t begin, end;
+    std::int32_t pblock;
+  };
 
   Vec3i resolution_{0, 0, 0};
   Vec3i blocks_{0, 0, 0};                 // blocks per axis in the table
@@ -98,7 +111,9 @@ class SparseGrid {
   std::vector<std::uint32_t> order_;
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
   std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
-  std::vector<std::int32_t> particle_pblock_;  // per particle, scratch
+  std::vector<std::int64_t> keys_;  // per particle: block key, scratch
+  std::vector<std::uint8_t> reach_;  // per particle: ParticleBlock::reach bits, scratch
+  std::vector<Run> runs_;
 };
 
 }  // namespace mpm

@@ -10,6 +10,14 @@
 #include "core/constitutive/snow.h"
 #include "core/svd3.h"
 
+// The per-block kernels are also built for x86-64-v3 (AVX2, FMA) and chosen at load time, so
+// one portable binary (no -march=native) runs the fast path where the CPU has it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(MPM_NO_CLONES)
+#define MPM_HOT_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#else
+#define MPM_HOT_KERNEL
+#endif
+
 namespace mpm {
 namespace {
 
@@ -20,15 +28,6 @@ constexpr int kLocal = kScatterWidth;
 using LocalBuffer = Vec4[kLocal][kLocal][kLocal];
 
 inline Vec4 Extend(const Vec3& v, Real w) { return Vec4(v(0), v(1), v(2), w); }
-
-// The grid node that local buffer node (i, j, k) of particle block `pb` maps to.
-inline int NeighborOf(int i, int j, int k) {
-  return (i >> kBlockBits) * 4 + (j >> kBlockBits) * 2 + (k >> kBlockBits);
-}
-inline int NodeOf(int i, int j, int k) {
-  constexpr int m = kBlockWidth - 1;
-  return NodeInBlock(i & m, j & m, k & m);
-}
 
 // Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
 inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
@@ -55,12 +54,121 @@ inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat
   return corotated::KirchhoffStress(*f, u, sigma, v, mu, lambda);
 }
 
-}  // namespace
-
-ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid) {
+// Scatters the particles of one block into `local` (zeroed first), in particle order, updating
+// F and Jp of solids. Compiled for AVX2 + FMA too, picked at load time where the CPU has them.
+MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::ParticleBlock& pb,
+                                 const std::vector<std::uint32_t>& order, Particles& ps,
+                                 LocalBuffer* local_buffer, ParticleFault* fault) {
   const Real dx = model.dx;
   const Real inv_dx = 1 / dx;
   const Real stress_scale = -dt * 4 * inv_dx * inv_dx;
+  LocalBuffer& local = *local_buffer;
+  std::memset(static_cast<void*>(local), 0, sizeof(LocalBuffer));
+  for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
+    const std::uint32_t p = order[oi];
+    const Material& mat = model.materials[ps.material[p]];
+    const Mat3 tau = StressAndPlasticity(mat, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
+    if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
+        p < fault->particle)
+      *fault = {p, "non-finite deformation gradient"};
+
+    const Real mass = ps.mass[p];
+    const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
+    // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx);
+    // node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3.
+    const Mat3 a = ((stress_scale * ps.vol0[p]) * tau + mass * ps.c[p]) * dx;
+    const Vec4 q = Extend(mass * ps.v[p] - a * s.fx, mass);
+    const Vec4 a0 = Extend(a.col(0), 0), a1 = Extend(a.col(1), 0), a2 = Extend(a.col(2), 0);
+    const Vec3i lb = LocalBase(s, pb.coord);
+    for (int i = 0; i < 3; ++i) {
+      const Vec4 qi = q + Real(i) * a0;
+      for (int j = 0; j < 3; ++j) {
+        const Vec4 qj = qi + Real(j) * a1;
+        const Real wij = s.w[0][i] * s.w[1][j];
+        Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
+        row[0] += (wij * s.w[2][0]) * qj;
+        row[1] += (wij * s.w[2][1]) * (qj + a2);
+        row[2] += (wij * s.w[2][2]) * (qj + Real(2) * a2);
+      }
+    }
+  }
+}
+
+// G2P for the particles of one block; folds their speed and faults into `result`.
+MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::ParticleBlock& pb,
+                                const std::vector<std::uint32_t>& order, const SparseGrid& grid,
+                                Particles& ps, GridToParticleResult* result) {
+  const Real dx = model.dx;
+  const Real inv_dx = 1 / dx;
+  const Real runaway_speed = model.runaway_cells * dx / dt;
+  const Vec3 lo = Vec3::Constant(dx);
+  const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
+  alignas(64) LocalBuffer local;
+  // Gather the velocities of the nodes this block's particles read, from each block they
+  // reach (lane 3 carries the mass, unused).
+  for (int nb = 0; nb < 8; ++nb) {
+    if (pb.neighbor[nb] < 0) continue;
+    const GridNode* src = grid.block_nodes(pb.neighbor[nb]);
+    const int oi = (nb >> 2) * kBlockWidth, oj = ((nb >> 1) & 1) * kBlockWidth, ok = (nb & 1) * kBlockWidth;
+    const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj),
+              nk = std::min(kBlockWidth, kLocal - ok);
+    for (int i = 0; i < ni; ++i)
+      for (int j = 0; j < nj; ++j)
+        for (int k = 0; k < nk; ++k)
+          local[oi + i][oj + j][ok + k] = Eigen::Map<const Vec4, Eigen::Aligned16>(src[NodeInBlock(i, j, k)].v);
+  }
+
+  for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
+    const std::uint32_t p = order[oi];
+    const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
+    const Vec3i lb = LocalBase(s, pb.coord);
+    // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
+    // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
+    Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
+    for (int i = 0; i < 3; ++i) {
+      Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
+      for (int j = 0; j < 3; ++j) {
+        const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
+        const Vec4 w1 = s.w[2][1] * row[1];
+        const Vec4 w2 = s.w[2][2] * row[2];
+        const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
+        const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
+        bi_sum += s.w[1][j] * a;
+        bj += (s.w[1][j] * Real(j)) * a;
+        bk += s.w[1][j] * ak;
+      }
+      v += s.w[0][i] * bi_sum;
+      m0 += (s.w[0][i] * Real(i)) * bi_sum;
+      m1 += s.w[0][i] * bj;
+      m2 += s.w[0][i] * bk;
+    }
+    const Vec3 vp = v.head<3>();
+    Mat3 b;
+    b.col(0) = m0.head<3>();
+    b.col(1) = m1.head<3>();
+    b.col(2) = m2.head<3>();
+    b -= vp * s.fx.transpose();
+    const Mat3 c = (4 * inv_dx) * b;  // (4 / dx^2) sum w v (x_i - x_p)^T
+    ps.v[p] = vp;
+    ps.c[p] = c;
+    ps.x[p] = (ps.x[p] + dt * vp).cwiseMax(lo).cwiseMin(hi);
+    if (model.materials[ps.material[p]].type == MaterialType::kFluid)
+      ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
+
+    const Real speed = vp.norm();
+    result->max_speed = std::max(result->max_speed, speed);
+    if (p < result->fault.particle) {
+      if (!std::isfinite(speed + c.sum() + ps.j[p]))
+        result->fault = {p, "non-finite velocity"};
+      else if (speed > runaway_speed)
+        result->fault = {p, "runaway velocity"};
+    }
+  }
+}
+
+}  // namespace
+
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid) {
   const auto& blocks = grid->particle_blocks();
   const auto& order = grid->order();
   Particles& ps = *particles;
@@ -74,37 +182,8 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
     ParticleFault local_fault;
 #pragma omp for schedule(dynamic, 1)
     for (int bi = 0; bi < num_pblocks; ++bi) {
-      const SparseGrid::ParticleBlock& pb = blocks[bi];
-      LocalBuffer& local = *reinterpret_cast<LocalBuffer*>(grid->scatter_buffer(bi));
-      std::memset(static_cast<void*>(local), 0, sizeof(LocalBuffer));
-      for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
-        const std::uint32_t p = order[oi];
-        const Material& mat = model.materials[ps.material[p]];
-        const Mat3 tau = StressAndPlasticity(mat, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
-        if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
-            p < local_fault.particle)
-          local_fault = {p, "non-finite deformation gradient"};
-
-        const Real mass = ps.mass[p];
-        const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
-        // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx);
-        // node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3.
-        const Mat3 a = ((stress_scale * ps.vol0[p]) * tau + mass * ps.c[p]) * dx;
-        const Vec4 q = Extend(mass * ps.v[p] - a * s.fx, mass);
-        const Vec4 a0 = Extend(a.col(0), 0), a1 = Extend(a.col(1), 0), a2 = Extend(a.col(2), 0);
-        const Vec3i lb = LocalBase(s, pb.coord);
-        for (int i = 0; i < 3; ++i) {
-          const Vec4 qi = q + Real(i) * a0;
-          for (int j = 0; j < 3; ++j) {
-            const Vec4 qj = qi + Real(j) * a1;
-            const Real wij = s.w[0][i] * s.w[1][j];
-            Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
-            row[0] += (wij * s.w[2][0]) * qj;
-            row[1] += (wij * s.w[2][1]) * (qj + a2);
-            row[2] += (wij * s.w[2][2]) * (qj + Real(2) * a2);
-          }
-        }
-      }
+      ScatterBlock(model, dt, blocks[bi], order, ps,
+                   reinterpret_cast<LocalBuffer*>(grid->scatter_buffer(bi)), &local_fault);
     }
 #pragma omp critical(mpm_p2g_fault)
     fault.Merge(local_fault);
@@ -122,9 +201,8 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
         // The source block sits one block lower along each axis whose offset bit is set; only
         // its 2-node overhang reaches this block there.
         const int oi = (n >> 2) * kBlockWidth, oj = ((n >> 1) & 1) * kBlockWidth, ok = (n & 1) * kBlockWidth;
-        const int ni = kLocal - oi < kBlockWidth ? kLocal - oi : kBlockWidth;
-        const int nj = kLocal - oj < kBlockWidth ? kLocal - oj : kBlockWidth;
-        const int nk = kLocal - ok < kBlockWidth ? kLocal - ok : kBlockWidth;
+        const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj),
+                  nk = std::min(kBlockWidth, kLocal - ok);
         for (int i = 0; i < ni; ++i)
           for (int j = 0; j < nj; ++j)
             for (int k = 0; k < nk; ++k) sum[NodeInBlock(i, j, k)] += src[oi + i][oj + j][ok + k];
@@ -142,11 +220,6 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
 
 GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
                                     Particles* particles) {
-  const Real dx = model.dx;
-  const Real inv_dx = 1 / dx;
-  const Real runaway_speed = model.runaway_cells * dx / dt;
-  const Vec3 lo = Vec3::Constant(dx);
-  const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
   const auto& blocks = grid.particle_blocks();
   const auto& order = grid.order();
   Particles& ps = *particles;
@@ -156,64 +229,9 @@ GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGri
 #pragma omp parallel
   {
     GridToParticleResult local_result;
-    alignas(64) LocalBuffer local;
 #pragma omp for schedule(dynamic, 1)
     for (int bi = 0; bi < count; ++bi) {
-      const SparseGrid::ParticleBlock& pb = blocks[bi];
-      // Gather the velocities of the 6x6x6 nodes this block's particles read.
-      for (int i = 0; i < kLocal; ++i)
-        for (int j = 0; j < kLocal; ++j)
-          for (int k = 0; k < kLocal; ++k) {
-            const GridNode& src = grid.block_nodes(pb.neighbor[NeighborOf(i, j, k)])[NodeOf(i, j, k)];
-            local[i][j][k] = Vec4(src.v[0], src.v[1], src.v[2], 0);
-          }
-
-      for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
-        const std::uint32_t p = order[oi];
-        const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
-        const Vec3i lb = LocalBase(s, pb.coord);
-        // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
-        // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
-        Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
-        for (int i = 0; i < 3; ++i) {
-          Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
-          for (int j = 0; j < 3; ++j) {
-            const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
-            const Vec4 w1 = s.w[2][1] * row[1];
-            const Vec4 w2 = s.w[2][2] * row[2];
-            const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
-            const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
-            bi_sum += s.w[1][j] * a;
-            bj += (s.w[1][j] * Real(j)) * a;
-            bk += s.w[1][j] * ak;
-          }
-          v += s.w[0][i] * bi_sum;
-          m0 += (s.w[0][i] * Real(i)) * bi_sum;
-          m1 += s.w[0][i] * bj;
-          m2 += s.w[0][i] * bk;
-        }
-        const Vec3 vp = v.head<3>();
-        Mat3 b;
-        b.col(0) = m0.head<3>();
-        b.col(1) = m1.head<3>();
-        b.col(2) = m2.head<3>();
-        b -= vp * s.fx.transpose();
-        const Mat3 c = (4 * inv_dx) * b;  // (4 / dx^2) sum w v (x_i - x_p)^T
-        ps.v[p] = vp;
-        ps.c[p] = c;
-        ps.x[p] = (ps.x[p] + dt * vp).cwiseMax(lo).cwiseMin(hi);
-        if (model.materials[ps.material[p]].type == MaterialType::kFluid)
-          ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
-
-        const Real speed = vp.norm();
-        local_result.max_speed = std::max(local_result.max_speed, speed);
-        if (p < local_result.fault.particle) {
-          if (!std::isfinite(speed + c.sum() + ps.j[p]))
-            local_result.fault = {p, "non-finite velocity"};
-          else if (speed > runaway_speed)
-            local_result.fault = {p, "runaway velocity"};
-        }
-      }
+      GatherBlock(model, dt, blocks[bi], order, grid, ps, &local_result);
     }
 #pragma omp critical(mpm_g2p_result)
     {

@@ -3,12 +3,17 @@
 //   seed     the seed scene (41,379 vertex particles, 128^3)
 //   dam      a 1M-particle fluid dam break (64 x 128 x 128 particles at dx / 2, 256^3)
 //   seed512  the seed scene's particles in a 512^3 domain (same dx)
-// Usage: mpm_bench [--scenario seed|dam|seed512|all] [--warmup N] [--substeps N]
-//                  [--threads 1,2] [--mesh-dir DIR]
+//   seed-late  the seed scene after --seed-frames frames (default 60: the fluid has splashed
+//            over the floor, the costliest phase of the animation)
+//   seed-anim  the whole 300-frame seed animation with 2 threads: total and mean per substep
+// Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
+//                  [--substeps N] [--threads 1,2] [--mesh-dir DIR] [--seed-frames N]
+// "all" runs every scenario but seed-anim.
 // Never asserts time; compare figures from one run on one machine.
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,6 +33,7 @@ struct Options {
   int substeps = 40;
   std::vector<int> threads{1, 2};
   std::string mesh_dir;
+  int seed_frames = 60;  // frames run before measuring "seed-late"
 };
 
 double Median(std::vector<double> v) {
@@ -93,6 +99,7 @@ int main(int argc, char** argv) {
     else if (a == "--warmup") opt.warmup = std::atoi(next().c_str());
     else if (a == "--substeps") opt.substeps = std::atoi(next().c_str());
     else if (a == "--mesh-dir") opt.mesh_dir = next();
+    else if (a == "--seed-frames") opt.seed_frames = std::atoi(next().c_str());
     else if (a == "--threads") {
       opt.threads.clear();
       std::stringstream s(next());
@@ -103,19 +110,41 @@ int main(int argc, char** argv) {
     }
   }
   const bool all = opt.scenario == "all";
+  auto wants = [&](const char* name) { return opt.scenario == name || (all && std::strcmp(name, "seed-anim") != 0); };
   int rc = 0;
-  if (all || opt.scenario == "seed" || opt.scenario == "seed512") {
-    const std::string dir = mpm::SeedMeshDir(opt.mesh_dir);
-    for (int res : {128, 512}) {
-      if (!all && opt.scenario != (res == 128 ? "seed" : "seed512")) continue;
-      mpm::SceneSetup seed;
-      if (mpm::Status s = mpm::SeedScene(dir, &seed, res); !s.ok()) {
-        std::fprintf(stderr, "mpm_bench: %s\n", s.ToString().c_str());
-        return 1;
-      }
-      rc |= Run(res == 128 ? "seed" : "seed512", seed, opt);
+  auto load_seed = [&](int resolution, mpm::SceneSetup* seed) {
+    if (mpm::Status s = mpm::SeedScene(mpm::SeedMeshDir(opt.mesh_dir), seed, resolution); !s.ok()) {
+      std::fprintf(stderr, "mpm_bench: %s\n", s.ToString().c_str());
+      std::exit(1);
     }
+  };
+  for (const char* name : {"seed", "seed512", "seed-late"}) {
+    if (!wants(name)) continue;
+    mpm::SceneSetup seed;
+    load_seed(std::strcmp(name, "seed512") == 0 ? 512 : 128, &seed);
+    if (std::strcmp(name, "seed-late") == 0) {
+      mpm::Workspace ws;
+      for (int f = 0; f < opt.seed_frames; ++f)
+        if (mpm::Status s = mpm::AdvanceFrame(seed.model, &seed.state, &ws); !s.ok()) return 1;
+    }
+    rc |= Run(name, seed, opt);
   }
-  if (all || opt.scenario == "dam") rc |= Run("dam", mpm::DamBreak({64, 128, 128}, 256), opt);
+  if (wants("seed-anim")) {
+    mpm::SceneSetup seed;
+    load_seed(128, &seed);
+    omp_set_num_threads(opt.threads.back());
+    mpm::Workspace ws;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int f = 0; f < 300; ++f)
+      if (mpm::Status s = mpm::AdvanceFrame(seed.model, &seed.state, &ws); !s.ok()) return 1;
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("seed-anim threads=%d 300 frames, %lld substeps in %.1f s: %.3f ms/substep mean"
+                "  [bin %.3f  p2g %.3f  grid %.3f  g2p %.3f ms]\n",
+                opt.threads.back(), static_cast<long long>(seed.state.substep), secs,
+                1e3 * secs / double(seed.state.substep), 1e3 * ws.times.bin / ws.times.substeps,
+                1e3 * ws.times.p2g / ws.times.substeps, 1e3 * ws.times.grid / ws.times.substeps,
+                1e3 * ws.times.g2p / ws.times.substeps);
+  }
+  if (wants("dam")) rc |= Run("dam", mpm::DamBreak({64, 128, 128}, 256), opt);
   return rc;
 }

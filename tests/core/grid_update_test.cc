@@ -79,6 +79,8 @@ SparseGrid GridAround(const Model& model, const Vec3& x_grid) {
   SparseGrid grid;
   grid.Configure(model.resolution);
   grid.Rebuild(std::vector<Vec3>{x_grid * model.dx}, model.dx);
+  for (int slot = 0; slot < grid.num_blocks(); ++slot)
+    for (int n = 0; n < kBlockNodes; ++n) grid.block_nodes(slot)[n] = GridNode{{0, 0, 0}, 0};
   return grid;
 }
 
@@ -132,7 +134,7 @@ TEST(UpdateGrid, MasslessNodeGetsZeroVelocity) {
   node->m = 0;
   UpdateGrid(model, Real(1e-3), &grid);
   EXPECT_EQ(Velocity(&grid, Vec3i(6, 6, 6)), Vec3::Zero());
-  // Untouched nodes (zeroed by Rebuild) stay zero: no gravity without mass.
+  // Untouched massless nodes stay zero: no gravity without mass.
   EXPECT_EQ(Velocity(&grid, Vec3i(10, 10, 10)), Vec3::Zero());
 }
 
@@ -179,8 +181,8 @@ TEST(UpdateGrid, UsesEachFacesOwnWall) {
   model.gravity.setZero();
   model.walls[kXMin].behavior = WallBehavior::kSticky;
   model.walls[kYMin].behavior = WallBehavior::kSlip;
-  // Base node (0, 0, 7): nodes x, y = 0..7 allocated.
-  SparseGrid grid = GridAround(model, Vec3(1, 1, 8));
+  // Base node (2, 2, 7) reaches the +1 block on every axis: nodes x, y = 0..7 allocated.
+  SparseGrid grid = GridAround(model, Vec3(3, 3, 8));
   SetNode(&grid, Vec3i(1, 6, 6), Vec3(1, 2, 3), 1);  // x- wall only: sticky
   SetNode(&grid, Vec3i(6, 1, 6), Vec3(1, 2, 3), 1);  // y- wall only: slip, removes +y too
   SetNode(&grid, Vec3i(6, 6, 6), Vec3(1, 2, 3), 1);  // interior
@@ -193,7 +195,7 @@ TEST(UpdateGrid, UsesEachFacesOwnWall) {
 TEST(UpdateGrid, CornerNodeGetsEveryAdjacentWall) {
   Model model = SmallModel();
   model.gravity.setZero();
-  SparseGrid grid = GridAround(model, Vec3(1, 1, 8));
+  SparseGrid grid = GridAround(model, Vec3(3, 3, 8));
   SetNode(&grid, Vec3i(1, 2, 6), Vec3(-1, -2, 3), 1);
   UpdateGrid(model, Real(1e-3), &grid);
   ExpectVecNear(Velocity(&grid, Vec3i(1, 2, 6)), Vec3(0, 0, 3));

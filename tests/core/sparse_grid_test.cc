@@ -143,9 +143,24 @@ TEST(SparseGridTest, BinsEveryParticleOnceInIndexOrder) {
       for (int a = 0; a < 3; ++a)
         EXPECT_EQ(int(std::floor(ps.x[p](a) * 64 - 0.5f)) >> kBlockBits, pb.coord(a));
     }
-    // All eight blocks it scatters into are allocated at the expected coordinates.
-    for (int n = 0; n < 8; ++n)
-      EXPECT_EQ(grid.block_coord(pb.neighbor[n]), pb.coord + Vec3i(n >> 2, (n >> 1) & 1, n & 1));
+    // The blocks it scatters into are allocated at the expected coordinates, and every stencil
+    // node of every particle lies in an allocated block.
+    for (int n = 0; n < 8; ++n) {
+      if (pb.neighbor[n] >= 0) {
+        EXPECT_EQ(grid.block_coord(pb.neighbor[n]), pb.coord + Vec3i(n >> 2, (n >> 1) & 1, n & 1));
+      }
+    }
+    EXPECT_GE(pb.neighbor[0], 0);
+    for (std::uint32_t i = pb.begin; i < pb.end; ++i) {
+      const BSplineStencil s = QuadraticStencil(ps.x[grid.order()[i]] * 64.0f);
+      for (int n = 0; n < 8; ++n) {
+        const Vec3i node = s.base + 2 * Vec3i(n >> 2, (n >> 1) & 1, n & 1);
+        const int slot = grid.FindBlock(node);
+        ASSERT_GE(slot, 0) << "stencil node " << node.transpose() << " has no block";
+        const Vec3i d = grid.block_coord(slot) - pb.coord;
+        EXPECT_EQ(pb.neighbor[d(0) * 4 + d(1) * 2 + d(2)], slot);
+      }
+    }
   }
   for (int s : seen) ASSERT_EQ(s, 1);
 }
@@ -163,7 +178,11 @@ TEST(SparseGridTest, SourcesAreExactlyTheBlocksThatScatterIntoEachBlock) {
       ++pairs;
       EXPECT_EQ(grid.particle_blocks()[src].neighbor[n], slot);
     }
-  EXPECT_EQ(pairs, 8 * grid.particle_blocks().size());
+  std::size_t reached = 0;
+  for (const auto& pb : grid.particle_blocks())
+    for (int n = 0; n < 8; ++n) reached += pb.neighbor[n] >= 0;
+  EXPECT_EQ(pairs, reached);
+  EXPECT_LT(reached, 8 * grid.particle_blocks().size());  // not every neighbour is reached
 }
 
 TEST(SparseGridTest, AllocatesTheSameBlocksWhateverTheDomainSize) {
@@ -186,6 +205,9 @@ TEST(SparseGridTest, RebuildResetsBlocksThatEmptied) {
   EXPECT_GE(grid.FindBlock(Vec3i(6, 6, 6)), 0);
   grid.Rebuild({Vec3(0.8f, 0.8f, 0.8f)}, Real(1) / 32);
   EXPECT_EQ(grid.FindBlock(Vec3i(6, 6, 6)), -1);
+  // Base node 25 = 6 * 4 + 1: the stencil (25..27) stays in block 6 on every axis.
+  EXPECT_EQ(grid.num_blocks(), 1);
+  grid.Rebuild({Vec3(0.83f, 0.83f, 0.83f)}, Real(1) / 32);  // base 26: reaches block 7 too
   EXPECT_EQ(grid.num_blocks(), 8);
 }
 

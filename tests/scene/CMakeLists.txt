@@ -1,0 +1,1 @@
+mpm_add_test(builtin_scenes_test builtin_scenes_test.cc mpm_scene mpm_core)
