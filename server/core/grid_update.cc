@@ -31,6 +31,10 @@ void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
   for (int slot = 0; slot < num_blocks; ++slot) {
     GridNode* nodes = grid->block_nodes(slot);
     const Vec3i origin = grid->block_coord(slot) * kBlockWidth;
+    // Most blocks have no node within `bound` of a face: no wall tests for them.
+    bool near_wall = false;
+    for (int a = 0; a < 3; ++a)
+      near_wall = near_wall || origin(a) < bound || origin(a) + kBlockWidth - 1 > n(a) - bound;
     for (int i = 0; i < kBlockWidth; ++i)
       for (int j = 0; j < kBlockWidth; ++j)
         for (int k = 0; k < kBlockWidth; ++k) {
@@ -41,10 +45,12 @@ void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
           }
           const Real inv_m = 1 / node.m;
           Vec3 v = Vec3(node.v[0], node.v[1], node.v[2]) * inv_m + dv_gravity;
-          const Vec3i idx = origin + Vec3i(i, j, k);
-          for (int a = 0; a < 3; ++a) {
-            if (idx(a) < bound) ApplyWall(model.walls[2 * a], Vec3::Unit(a), &v);
-            if (idx(a) > n(a) - bound) ApplyWall(model.walls[2 * a + 1], -Vec3::Unit(a), &v);
+          if (near_wall) {
+            const Vec3i idx = origin + Vec3i(i, j, k);
+            for (int a = 0; a < 3; ++a) {
+              if (idx(a) < bound) ApplyWall(model.walls[2 * a], Vec3::Unit(a), &v);
+              if (idx(a) > n(a) - bound) ApplyWall(model.walls[2 * a + 1], -Vec3::Unit(a), &v);
+            }
           }
           node.v[0] = v(0);
           node.v[1] = v(1);

@@ -34,6 +34,29 @@ inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
   return s.base - block * kBlockWidth;
 }
 
+// Copies rows of kCount nodes (z fastest) of a grid block, ni x nj of them, into the local
+// buffer starting at `dst`; a fixed count keeps the compiler from emitting a slow `rep movs`.
+template <int kCount>
+inline void CopyRows(const GridNode* src, int ni, int nj, Vec4* dst) {
+  for (int i = 0; i < ni; ++i)
+    for (int j = 0; j < nj; ++j) {
+      const GridNode* row = src + NodeInBlock(i, j, 0);
+      Vec4* out = dst + (i * kLocal + j) * kLocal;
+      for (int k = 0; k < kCount; ++k) out[k] = Eigen::Map<const Vec4, Eigen::Aligned16>(row[k].v);
+    }
+}
+
+// Adds ni x nj rows of kCount local-buffer nodes starting at `src` into a block's nodes.
+template <int kCount>
+inline void AddRows(const Vec4* src, int ni, int nj, Vec4* sum) {
+  for (int i = 0; i < ni; ++i)
+    for (int j = 0; j < nj; ++j) {
+      const Vec4* row = src + (i * kLocal + j) * kLocal;
+      Vec4* out = sum + NodeInBlock(i, j, 0);
+      for (int k = 0; k < kCount; ++k) out[k] += row[k];
+    }
+}
+
 // Updates F (and Jp) of a solid particle and returns P(F) F^T; the fluid's comes from J.
 inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat3* f, Real* jp,
                                 Real j) {
@@ -109,13 +132,12 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   for (int nb = 0; nb < 8; ++nb) {
     if (pb.neighbor[nb] < 0) continue;
     const GridNode* src = grid.block_nodes(pb.neighbor[nb]);
-    const int oi = (nb >> 2) * kBlockWidth, oj = ((nb >> 1) & 1) * kBlockWidth, ok = (nb & 1) * kBlockWidth;
-    const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj),
-              nk = std::min(kBlockWidth, kLocal - ok);
-    for (int i = 0; i < ni; ++i)
-      for (int j = 0; j < nj; ++j)
-        for (int k = 0; k < nk; ++k)
-          local[oi + i][oj + j][ok + k] = Eigen::Map<const Vec4, Eigen::Aligned16>(src[NodeInBlock(i, j, k)].v);
+    const int oi = (nb >> 2) * kBlockWidth, oj = ((nb >> 1) & 1) * kBlockWidth;
+    const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj);
+    if (nb & 1)
+      CopyRows<kLocal - kBlockWidth>(src, ni, nj, &local[oi][oj][kBlockWidth]);
+    else
+      CopyRows<kBlockWidth>(src, ni, nj, &local[oi][oj][0]);
   }
 
   for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
@@ -200,19 +222,14 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
         const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid->scatter_buffer(sources[n]));
         // The source block sits one block lower along each axis whose offset bit is set; only
         // its 2-node overhang reaches this block there.
-        const int oi = (n >> 2) * kBlockWidth, oj = ((n >> 1) & 1) * kBlockWidth, ok = (n & 1) * kBlockWidth;
-        const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj),
-                  nk = std::min(kBlockWidth, kLocal - ok);
-        for (int i = 0; i < ni; ++i)
-          for (int j = 0; j < nj; ++j)
-            for (int k = 0; k < nk; ++k) sum[NodeInBlock(i, j, k)] += src[oi + i][oj + j][ok + k];
+        const int oi = (n >> 2) * kBlockWidth, oj = ((n >> 1) & 1) * kBlockWidth;
+        const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj);
+        if (n & 1)
+          AddRows<kLocal - kBlockWidth>(&src[oi][oj][kBlockWidth], ni, nj, sum);
+        else
+          AddRows<kBlockWidth>(&src[oi][oj][0], ni, nj, sum);
       }
-      for (int n = 0; n < kBlockNodes; ++n) {
-        nodes[n].v[0] = sum[n](0);
-        nodes[n].v[1] = sum[n](1);
-        nodes[n].v[2] = sum[n](2);
-        nodes[n].m = sum[n](3);
-      }
+      for (int n = 0; n < kBlockNodes; ++n) Eigen::Map<Vec4, Eigen::Aligned16>(nodes[n].v) = sum[n];
     }
   }
   return fault;
