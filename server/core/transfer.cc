@@ -4,10 +4,13 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/LU>
+
 #include "core/bspline_weights.h"
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
+#include "core/polar3.h"
 #include "core/svd3.h"
 
 // The per-block kernels are also built for x86-64-v3 (AVX2, FMA) and chosen at load time, so
@@ -62,6 +65,10 @@ inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat
                                 Real j) {
   if (mat.type == MaterialType::kFluid) return fluid::KirchhoffStress(mat.bulk_modulus, j);
   *f = (Mat3::Identity() + dt * c) * *f;
+  // Elastic particles need only the polar rotation R = U V^T: Newton's iteration is far
+  // cheaper than an SVD, which remains the fallback for inverted or degenerate F.
+  if (Mat3 r; mat.type == MaterialType::kElastic && PolarRotation(*f, &r))
+    return corotated::KirchhoffStressFromRotation(*f, r, f->determinant(), mat.Mu(), mat.Lambda());
   Mat3 u, v;
   Vec3 sigma;
   Svd3(*f, &u, &sigma, &v);

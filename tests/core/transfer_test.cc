@@ -30,6 +30,16 @@ struct Totals {
   Vec3d momentum = Vec3d::Zero();
 };
 
+// P2G, grid update, G2P on a freshly binned grid; false if any stage reported a fault.
+bool RoundTrip(const Model& model, Real dt, Particles* ps) {
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps->x, model.dx);
+  if (ParticleToGrid(model, dt, ps, &grid).any()) return false;
+  UpdateGrid(model, dt, &grid);
+  return !GridToParticle(model, dt, grid, ps).fault.any();
+}
+
 Totals GridTotals(const SparseGrid& grid) {
   Totals t;
   for (int s = 0; s < grid.num_blocks(); ++s)
@@ -71,12 +81,7 @@ TEST(TransferTest, RoundTripConservesMomentumWithoutForces) {
   const Model model = testing::WeightlessModel(32);
   Particles ps = RandomParticles(2000, 3);
   const Totals before = ParticleTotals(ps);
-  SparseGrid grid;
-  grid.Configure(model.resolution);
-  grid.Rebuild(ps.x, model.dx);
-  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &ps, &grid).any());
-  UpdateGrid(model, 1e-4f, &grid);
-  ASSERT_FALSE(GridToParticle(model, 1e-4f, grid, &ps).fault.any());
+  ASSERT_TRUE(RoundTrip(model, 1e-4f, &ps));
   const Totals after = ParticleTotals(ps);
   EXPECT_EQ(after.mass, before.mass);
   EXPECT_LT((after.momentum - before.momentum).norm(), 1e-5 * before.mass);
@@ -93,12 +98,7 @@ void ExpectAffineFieldSurvives(const Mat3& a, const Vec3& b) {
   }
   const std::vector<Vec3> x0 = ps.x;
   const Real dt = 1e-4f;
-  SparseGrid grid;
-  grid.Configure(model.resolution);
-  grid.Rebuild(ps.x, model.dx);
-  ASSERT_FALSE(ParticleToGrid(model, dt, &ps, &grid).any());
-  UpdateGrid(model, dt, &grid);
-  ASSERT_FALSE(GridToParticle(model, dt, grid, &ps).fault.any());
+  ASSERT_TRUE(RoundTrip(model, dt, &ps));
   for (std::size_t p = 0; p < ps.size(); ++p) {
     const Vec3 expected_v = a * x0[p] + b;
     ASSERT_LT((ps.v[p] - expected_v).norm(), 2e-5f) << "particle " << p;
@@ -122,12 +122,7 @@ TEST(TransferTest, UniformVelocityGivesZeroAffineMatrix) {
   const Model model = testing::WeightlessModel(32);
   Particles ps = RandomParticles(300, 5);
   for (auto& v : ps.v) v = Vec3(1, 2, 3);
-  SparseGrid grid;
-  grid.Configure(model.resolution);
-  grid.Rebuild(ps.x, model.dx);
-  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &ps, &grid).any());
-  UpdateGrid(model, 1e-4f, &grid);
-  ASSERT_FALSE(GridToParticle(model, 1e-4f, grid, &ps).fault.any());
+  ASSERT_TRUE(RoundTrip(model, 1e-4f, &ps));
   for (std::size_t p = 0; p < ps.size(); ++p) {
     EXPECT_LT((ps.v[p] - Vec3(1, 2, 3)).norm(), 1e-5f);
     EXPECT_LT(ps.c[p].norm(), 2e-3f);
@@ -144,12 +139,7 @@ TEST(TransferTest, FluidJFollowsTraceOfC) {
     ps.v[p] = e * (ps.x[p] - Vec3::Constant(0.5f));
     ps.c[p] = e * Mat3::Identity();
   }
-  SparseGrid grid;
-  grid.Configure(model.resolution);
-  grid.Rebuild(ps.x, model.dx);
-  ASSERT_FALSE(ParticleToGrid(model, dt, &ps, &grid).any());
-  UpdateGrid(model, dt, &grid);
-  ASSERT_FALSE(GridToParticle(model, dt, grid, &ps).fault.any());
+  ASSERT_TRUE(RoundTrip(model, dt, &ps));
   for (std::size_t p = 0; p < ps.size(); ++p) EXPECT_NEAR(ps.j[p], 1 + 3 * e * dt, 1e-5f);
 }
 

@@ -9,14 +9,19 @@
 
 namespace mpm::corotated {
 
-// Returns P(F) F^T in Pa given F = U diag(sigma) V^T and the Lame parameters mu, lambda (Pa).
-inline Mat3 KirchhoffStress(const Mat3& f, const Mat3& u, const Vec3& sigma, const Mat3& v,
-                            Real mu, Real lambda) {
-  const Real j = sigma.prod();
-  const Mat3 r = u * v.transpose();
+// Returns P(F) F^T in Pa given the rotation R = U V^T of F, J = det F and the Lame parameters
+// mu, lambda (Pa).
+inline Mat3 KirchhoffStressFromRotation(const Mat3& f, const Mat3& r, Real j, Real mu,
+                                        Real lambda) {
   Mat3 tau = (2 * mu) * (f - r) * f.transpose();
   tau.diagonal().array() += lambda * (j - 1) * j;
   return tau;
+}
+
+// Returns P(F) F^T in Pa given F = U diag(sigma) V^T and the Lame parameters mu, lambda (Pa).
+inline Mat3 KirchhoffStress(const Mat3& f, const Mat3& u, const Vec3& sigma, const Mat3& v,
+                            Real mu, Real lambda) {
+  return KirchhoffStressFromRotation(f, u * v.transpose(), sigma.prod(), mu, lambda);
 }
 
 }  // namespace mpm::corotated
