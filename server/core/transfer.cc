@@ -24,6 +24,11 @@
 namespace mpm {
 namespace {
 
+// Particle blocks handed to a thread at a time. Consecutive blocks hold consecutive particles
+// (the solver sorts them by block), so larger chunks mean fewer cache lines of particle data
+// written by two threads; small enough to keep both threads busy.
+constexpr int kBlocksPerChunk = 16;
+
 // A block's particles touch nodes [0, 6) per axis relative to the block's first node.
 constexpr int kLocal = kScatterWidth;
 
@@ -209,7 +214,7 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
   {
     // Pass 1: each particle block scatters into its own buffer, in particle order.
     ParticleFault local_fault;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(dynamic, kBlocksPerChunk)
     for (int bi = 0; bi < num_pblocks; ++bi) {
       ScatterBlock(model, dt, blocks[bi], order, ps,
                    reinterpret_cast<LocalBuffer*>(grid->scatter_buffer(bi)), &local_fault);
@@ -253,7 +258,7 @@ GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGri
 #pragma omp parallel
   {
     GridToParticleResult local_result;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(dynamic, kBlocksPerChunk)
     for (int bi = 0; bi < count; ++bi) {
       GatherBlock(model, dt, blocks[bi], order, grid, ps, &local_result);
     }
