@@ -14,14 +14,14 @@ namespace mpm {
 namespace {
 
 Mat3 RandomRotation(std::mt19937* rng) {
-  std::normal_distribution<float> n;
-  Eigen::Quaternionf q(n(*rng), n(*rng), n(*rng), n(*rng));
+  std::normal_distribution<Real> n;
+  Eigen::Quaternion<Real> q(n(*rng), n(*rng), n(*rng), n(*rng));
   return q.normalized().toRotationMatrix();
 }
 
 TEST(PolarRotationTest, MatchesSvdRotationOnStretchedRotatedMatrices) {
   std::mt19937 rng(21);
-  std::uniform_real_distribution<float> stretch(0.4f, 2.5f);
+  std::uniform_real_distribution<Real> stretch(0.4f, 2.5f);
   for (int i = 0; i < 5000; ++i) {
     const Mat3 f = RandomRotation(&rng) *
                    Vec3(stretch(rng), stretch(rng), stretch(rng)).asDiagonal() *
@@ -33,7 +33,7 @@ TEST(PolarRotationTest, MatchesSvdRotationOnStretchedRotatedMatrices) {
     Svd3(f, &u, &sigma, &v);
     ASSERT_LT((r - u * v.transpose()).norm(), 2e-5f) << f;
     ASSERT_LT((r * r.transpose() - Mat3::Identity()).norm(), 2e-6f);
-    ASSERT_NEAR(r.determinant(), 1.0f, 2e-6f);
+    ASSERT_NEAR(r.determinant(), Real(1), 2e-6f);
   }
 }
 
@@ -56,7 +56,7 @@ TEST(PolarRotationTest, RefusesInvertedAndDegenerateMatrices) {
 
 TEST(PolarRotationTest, CorotatedStressIsTheSameThroughEitherPath) {
   std::mt19937 rng(23);
-  std::uniform_real_distribution<float> stretch(0.8f, 1.25f);
+  std::uniform_real_distribution<Real> stretch(0.8f, 1.25f);
   const Real mu = 2083.33f, lambda = 1388.89f;
   for (int i = 0; i < 1000; ++i) {
     const Mat3 f = RandomRotation(&rng) *
