@@ -10,6 +10,9 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev        # tests/bench
   libcli11-dev            # mpmctl command line
+  libprotobuf-dev protobuf-compiler  # proto/: scene format (JSON mapping) and wire types
+  libassimp-dev           # server/io: meshes in any format
+  assimp-testmodels       # tests/io: real model files, broken ones included
 )
 
 missing=()
