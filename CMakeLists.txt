@@ -30,6 +30,7 @@ if(MPM_DOUBLE)
   target_compile_definitions(mpm_options INTERFACE MPM_DOUBLE)
 endif()
 
+add_subdirectory(proto)
 if(MPM_BUILD_SERVER)
   add_subdirectory(server)
 endif()

@@ -14,3 +14,4 @@ set(MPM_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH "Seed meshe
 
 add_subdirectory(core)
 add_subdirectory(scene)
+add_subdirectory(io)

@@ -9,21 +9,20 @@
 
 #include "core/diagnostics.h"
 #include "core/solver.h"
-#include "core/validation.h"
-#include "scene/builtin_scenes.h"
+#include "scene/scene_builder.h"
+#include "scene/scene_json.h"
 
 namespace mpm::cli {
 
 CLI::App* AddRunCommand(CLI::App* app, RunOptions* o) {
-  CLI::App* run = app->add_subcommand("run", "Run a scene locally with the embedded engine");
-  run->add_option("--scene", o->scene, "Built-in scene")
-      ->check(CLI::IsMember({"default", "seed", "dam"}))
-      ->capture_default_str();
+  CLI::App* run = app->add_subcommand("run", "Run a scene file locally with the embedded engine");
+  run->add_option("scene", o->scene_file, "Scene file (JSON, mpm.v1.Scene)")->required();
   run->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
-  run->add_option("--frames", o->frames, "Frames to run (0: the scene's count)")
+  run->add_option("--frames", o->frames, "Frames to run (0: the scene's time.frames)")
       ->check(CLI::NonNegativeNumber);
-  run->add_option("--mesh-dir", o->mesh_dir, "Directory of the seed meshes")
-      ->envname("MPM_MESH_DIR");
+  run->add_option("--mesh-path", o->mesh_path,
+                  "Folder searched for relative mesh paths after the scene's own (repeatable; "
+                  "then $MPM_MESH_PATH, then ../shared/meshes)");
   run->add_option("--threads", o->threads, "Worker threads (0: all cores)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet", o->quiet, "No per-frame lines on stdout");
@@ -31,26 +30,24 @@ CLI::App* AddRunCommand(CLI::App* app, RunOptions* o) {
 }
 
 int RunLocal(const RunOptions& o) {
-  SceneSetup scene;
-  int frames = 120;
-  if (o.scene == "seed") {
-    if (Status s = SeedScene(SeedMeshDir(o.mesh_dir), &scene); !s.ok()) {
-      std::fprintf(stderr, "mpmctl run: %s\n", s.message().c_str());
-      return 1;
-    }
-    frames = 300;
-  } else if (o.scene == "dam") {
-    scene = DamBreak({64, 128, 128}, 256);
-  } else {
-    scene = DefaultScene();
+  v1::Scene spec;
+  if (Status s = LoadSceneFile(o.scene_file, &spec); !s.ok()) {
+    std::fprintf(stderr, "mpmctl run: %s\n", s.message().c_str());
+    return 1;
   }
-  if (o.frames > 0) frames = o.frames;
+  SceneBuildOptions build;
+  build.scene_dir = std::filesystem::path(o.scene_file).parent_path().string();
+  build.mesh_path = DefaultMeshPath(build.scene_dir, o.mesh_path);
+  SceneSetup scene;
+  std::vector<std::string> warnings;
+  const Status built = BuildScene(spec, build, &scene, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "mpmctl run: warning: %s\n", w.c_str());
+  if (!built.ok()) {
+    std::fprintf(stderr, "mpmctl run: %s: %s\n", o.scene_file.c_str(), built.message().c_str());
+    return 1;
+  }
+  const std::int64_t frames = o.frames > 0 ? o.frames : scene.frames;
   if (o.threads > 0) omp_set_num_threads(o.threads);
-  for (Status s : {ValidateModel(scene.model), ValidateState(scene.model, scene.state)})
-    if (!s.ok()) {
-      std::fprintf(stderr, "mpmctl run: scene %s: %s\n", o.scene.c_str(), s.message().c_str());
-      return 1;
-    }
 
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
@@ -62,16 +59,18 @@ int RunLocal(const RunOptions& o) {
   }
   csv << "frame,time_s,substeps,wall_ms,object,particles,centroid_x,centroid_y,centroid_z,"
          "min_y,max_y,max_speed,kinetic_energy,mean_j\n";
-  std::printf("scene %s: %zu particles, %d frames of %.4g s -> %s\n", o.scene.c_str(),
-              scene.state.particles.size(), frames, scene.model.frame_dt, csv_path.c_str());
+  std::printf("%s: %zu particles, %lld frames of %.4g s -> %s\n", o.scene_file.c_str(),
+              scene.state.particles.size(), static_cast<long long>(frames), scene.model.frame_dt,
+              csv_path.c_str());
 
   Workspace ws;
   const auto start = std::chrono::steady_clock::now();
-  for (int f = 0; f < frames; ++f) {
+  for (std::int64_t f = 0; f < frames; ++f) {
     const std::int64_t substeps_before = scene.state.substep;
     const auto t0 = std::chrono::steady_clock::now();
     if (Status s = AdvanceFrame(scene.model, &scene.state, &ws); !s.ok()) {
-      std::fprintf(stderr, "mpmctl run: frame %d: %s\n", f + 1, s.ToString().c_str());
+      std::fprintf(stderr, "mpmctl run: frame %lld: %s\n", static_cast<long long>(f + 1),
+                   s.ToString().c_str());
       return 2;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -98,8 +97,8 @@ int RunLocal(const RunOptions& o) {
     }
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("done: %d frames, %lld substeps in %.1f s (%.3f ms per substep); statistics in %s\n",
-              frames, static_cast<long long>(scene.state.substep), total,
+  std::printf("done: %lld frames, %lld substeps in %.1f s (%.3f ms per substep); statistics in %s\n",
+              static_cast<long long>(frames), static_cast<long long>(scene.state.substep), total,
               1e3 * total / double(std::max<std::int64_t>(1, scene.state.substep)), csv_path.c_str());
   return 0;
 }

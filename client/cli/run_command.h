@@ -2,17 +2,18 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 namespace mpm::cli {
 
 struct RunOptions {
-  std::string scene = "default";  // built-in scene: default | seed | dam
-  std::string out_dir = "out/default";
-  std::string mesh_dir;           // seed meshes; empty: $MPM_MESH_DIR or ../shared/meshes
-  int frames = 0;                 // 0: the scene's own count (default 120, seed 300)
-  int threads = 0;                // 0: all cores
+  std::string scene_file;                // JSON in the mpm.v1.Scene mapping
+  std::string out_dir = "out/run";
+  std::vector<std::string> mesh_path;    // folders searched for relative mesh paths
+  int frames = 0;                        // 0: the scene's time.frames
+  int threads = 0;                       // 0: all cores
   bool quiet = false;
 };
 

@@ -1,32 +1,13 @@
 #include "core/validation.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/problems.h"
+
 namespace mpm {
 namespace {
-
-class Problems {
- public:
-  template <typename T>
-  void Check(bool ok, const std::string& field, const T& value, const std::string& reason) {
-    if (ok) return;
-    std::ostringstream s;
-    s << field << ": " << value << " " << reason;
-    lines_.push_back(s.str());
-  }
-  Status ToStatus() const {
-    if (lines_.empty()) return Status::Ok();
-    std::string m;
-    for (const auto& l : lines_) m += (m.empty() ? "" : "\n") + l;
-    return InvalidArgumentError(m);
-  }
-
- private:
-  std::vector<std::string> lines_;
-};
 
 bool Finite(double x) { return std::isfinite(x); }
 

@@ -1,3 +1,3 @@
-# mpm_scene: scenes -> core Model + initial State.
-add_library(mpm_scene builtin_scenes.cc)
-target_link_libraries(mpm_scene PUBLIC mpm_core PRIVATE mpm_options)
+# mpm_scene: proto Scene -> core Model + initial State, with validation.
+add_library(mpm_scene scene_builder.cc scene_json.cc scene_validation.cc)
+target_link_libraries(mpm_scene PUBLIC mpm_core mpm_proto mpm_io PRIVATE mpm_options)

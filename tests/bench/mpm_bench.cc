@@ -1,13 +1,14 @@
 // mpm_bench: engine throughput. Prints ms per substep (median), particle-substeps per second
 // and the split into binning, P2G, grid update and G2P, for 1 and 2 threads, on
-//   seed     the seed scene (41,379 vertex particles, 128^3)
-//   dam      a 1M-particle fluid dam break (64 x 128 x 128 particles at dx / 2, 256^3)
-//   seed512  the seed scene's particles in a 512^3 domain (same dx)
+//   seed     scenes/seed.json (41,379 vertex particles, 128^3)
+//   dam      scenes/dam-break.json (1,048,576 fluid particles: 64 x 128 x 128 at dx / 2, 256^3)
+//   seed512  the seed scene's particles in a 512^3 domain of 4 m (same dx)
 //   seed-late  the seed scene after --seed-frames frames (default 60: the fluid has splashed
 //            over the floor, the costliest phase of the animation)
 //   seed-anim  the whole 300-frame seed animation with 2 threads: total and mean per substep
 // Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
-//                  [--substeps N] [--threads 1,2] [--mesh-dir DIR] [--seed-frames N]
+//                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
+//                  [--seed-frames N]
 // "all" runs every scenario but seed-anim.
 // Never asserts time; compare figures from one run on one machine.
 #include <omp.h>
@@ -23,7 +24,8 @@
 
 #include "core/solver.h"
 #include "core/validation.h"
-#include "scene/builtin_scenes.h"
+#include "scene/scene_builder.h"
+#include "scene/scene_json.h"
 
 namespace {
 
@@ -32,7 +34,8 @@ struct Options {
   int warmup = 20;
   int substeps = 40;
   std::vector<int> threads{1, 2};
-  std::string mesh_dir;
+  std::vector<std::string> mesh_path;
+  std::string scenes_dir = MPM_SCENES_DIR;
   int seed_frames = 60;  // frames run before measuring "seed-late"
 };
 
@@ -98,7 +101,8 @@ int main(int argc, char** argv) {
     if (a == "--scenario") opt.scenario = next();
     else if (a == "--warmup") opt.warmup = std::atoi(next().c_str());
     else if (a == "--substeps") opt.substeps = std::atoi(next().c_str());
-    else if (a == "--mesh-dir") opt.mesh_dir = next();
+    else if (a == "--mesh-path") opt.mesh_path.push_back(next());
+    else if (a == "--scenes") opt.scenes_dir = next();
     else if (a == "--seed-frames") opt.seed_frames = std::atoi(next().c_str());
     else if (a == "--threads") {
       opt.threads.clear();
@@ -112,12 +116,29 @@ int main(int argc, char** argv) {
   const bool all = opt.scenario == "all";
   auto wants = [&](const char* name) { return opt.scenario == name || (all && std::strcmp(name, "seed-anim") != 0); };
   int rc = 0;
-  auto load_seed = [&](int resolution, mpm::SceneSetup* seed) {
-    if (mpm::Status s = mpm::SeedScene(mpm::SeedMeshDir(opt.mesh_dir), seed, resolution); !s.ok()) {
-      std::fprintf(stderr, "mpm_bench: %s\n", s.ToString().c_str());
+  // Loads scenes/<file>; `scale_domain` > 1 enlarges the domain (same dx, same particles).
+  auto load = [&](const char* file, int scale_domain, mpm::SceneSetup* setup) {
+    const std::string path = opt.scenes_dir + "/" + file;
+    mpm::v1::Scene spec;
+    mpm::Status s = mpm::LoadSceneFile(path, &spec);
+    if (s.ok() && scale_domain > 1) {
+      auto* d = spec.mutable_domain();
+      d->mutable_extent()->set_x(d->extent().x() * scale_domain);
+      d->mutable_extent()->set_y(d->extent().y() * scale_domain);
+      d->mutable_extent()->set_z(d->extent().z() * scale_domain);
+      d->set_resolution(d->resolution() * scale_domain);
+    }
+    mpm::SceneBuildOptions build;
+    build.scene_dir = opt.scenes_dir;
+    build.mesh_path = mpm::DefaultMeshPath(opt.scenes_dir, opt.mesh_path);
+    std::vector<std::string> warnings;
+    if (s.ok()) s = mpm::BuildScene(spec, build, setup, &warnings);
+    if (!s.ok()) {
+      std::fprintf(stderr, "mpm_bench: %s: %s\n", path.c_str(), s.ToString().c_str());
       std::exit(1);
     }
   };
+  auto load_seed = [&](int resolution, mpm::SceneSetup* seed) { load("seed.json", resolution / 128, seed); };
   for (const char* name : {"seed", "seed512", "seed-late"}) {
     if (!wants(name)) continue;
     mpm::SceneSetup seed;
@@ -145,6 +166,10 @@ int main(int argc, char** argv) {
                 1e3 * ws.times.p2g / ws.times.substeps, 1e3 * ws.times.grid / ws.times.substeps,
                 1e3 * ws.times.g2p / ws.times.substeps);
   }
-  if (wants("dam")) rc |= Run("dam", mpm::DamBreak({64, 128, 128}, 256), opt);
+  if (wants("dam")) {
+    mpm::SceneSetup dam;
+    load("dam-break.json", 1, &dam);
+    rc |= Run("dam", dam, opt);
+  }
   return rc;
 }

@@ -1,1 +1,4 @@
-mpm_add_test(builtin_scenes_test builtin_scenes_test.cc mpm_scene mpm_core)
+foreach(name scene_json scene_validation scene_builder)
+  mpm_add_test(${name}_test ${name}_test.cc mpm_scene)
+  target_compile_definitions(${name}_test PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+endforeach()

@@ -1,0 +1,334 @@
+#include "scene/scene_builder.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "core/validation.h"
+#include "io/mesh_loader.h"
+#include "io/sampling.h"
+#include "scene/scene_validation.h"
+
+namespace mpm {
+namespace {
+
+namespace fs = std::filesystem;
+using v1::Scene;
+
+Vec3d ToVec(const v1::Vec3& v) { return Vec3d(v.x(), v.y(), v.z()); }
+
+WallBehavior ToBehavior(v1::WallBehavior b) {
+  switch (b) {
+    case v1::SLIP: return WallBehavior::kSlip;
+    case v1::STICKY: return WallBehavior::kSticky;
+    default: return WallBehavior::kSeparate;
+  }
+}
+
+Wall ToWall(const v1::Wall& w) { return Wall{ToBehavior(w.behavior()), Real(w.friction())}; }
+
+// The core material for a scene material: seed defaults, then the fields given.
+Material ToMaterial(const std::string& name, const v1::Material& m, Material base) {
+  base.name = name;
+  switch (m.model_case()) {
+    case v1::Material::kFluid:
+      base.type = MaterialType::kFluid;
+      if (m.fluid().has_bulk_modulus()) base.bulk_modulus = Real(m.fluid().bulk_modulus());
+      break;
+    case v1::Material::kElastic:
+      base.type = MaterialType::kElastic;
+      if (m.elastic().has_youngs_modulus()) base.youngs_modulus = Real(m.elastic().youngs_modulus());
+      if (m.elastic().has_poisson_ratio()) base.poisson_ratio = Real(m.elastic().poisson_ratio());
+      break;
+    case v1::Material::kSnow: {
+      const v1::Snow& s = m.snow();
+      base.type = MaterialType::kSnow;
+      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
+      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      if (s.has_hardening()) base.hardening = Real(s.hardening());
+      if (s.has_theta_c()) base.theta_c = Real(s.theta_c());
+      if (s.has_theta_s()) base.theta_s = Real(s.theta_s());
+      break;
+    }
+    case v1::Material::MODEL_NOT_SET:
+      break;
+  }
+  return base;
+}
+
+struct NamedMaterial {
+  Material material;
+  double density = 1;
+};
+
+// x_world = translation + R (scale x_shape), R = Rz Ry Rx.
+struct Placement {
+  Eigen::Matrix3d linear;
+  Vec3d translation;
+  Vec3d Apply(const Vec3d& x) const { return linear * x + translation; }
+};
+
+Placement ToPlacement(const v1::Transform& t) {
+  Vec3d scale = Vec3d::Ones();
+  if (t.has_scale()) scale.setConstant(t.scale());
+  if (t.has_scale_xyz()) scale = ToVec(t.scale_xyz());
+  const Vec3d deg = ToVec(t.rotation_deg()) * (M_PI / 180);
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(deg.z(), Vec3d::UnitZ()) *
+                             Eigen::AngleAxisd(deg.y(), Vec3d::UnitY()) *
+                             Eigen::AngleAxisd(deg.x(), Vec3d::UnitX()))
+                                .toRotationMatrix();
+  return Placement{r * scale.asDiagonal(), ToVec(t.translation())};
+}
+
+std::uint64_t ObjectSeed(std::uint64_t scene_seed, int object) {
+  std::uint64_t z = scene_seed + 0x9e3779b97f4a7c15ull * std::uint64_t(object + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Particle positions of one object in world coordinates; `volume` is each particle's V0.
+Status SampleObject(const v1::Object& o, const std::string& field, const SceneBuildOptions& options,
+                    double dx, std::uint64_t seed, std::vector<Vec3d>* points, double* volume,
+                    std::vector<std::string>* warnings) {
+  const Placement place = ToPlacement(o.transform());
+  const v1::Sampling& s = o.sampling();
+  double spacing = dx / 2;
+  if (s.has_spacing()) spacing = s.spacing();
+  if (s.has_particles_per_cell()) spacing = dx / std::cbrt(double(s.particles_per_cell()));
+  if (spacing < dx / 8 || spacing > 4 * dx) {
+    std::ostringstream m;
+    m << field << ".sampling: spacing " << spacing << " m is outside [dx / 8, 4 dx] = [" << dx / 8
+      << ", " << 4 * dx << "]";
+    return InvalidArgumentError(m.str());
+  }
+  const double jitter = s.has_jitter() ? s.jitter() : 0;
+  *volume = spacing * spacing * spacing;
+
+  if (o.shape_case() == v1::Object::kMesh) {
+    TriMesh mesh;
+    std::vector<std::string> mesh_warnings;
+    MeshLoadLimits limits;
+    limits.max_triangles = options.limits.max_mesh_triangles;
+    Status st;
+    std::string source;
+    if (!o.mesh().path().empty()) {
+      if (st = ResolveMeshPath(o.mesh().path(), options, &source); !st.ok())
+        return {st.code(), field + ".mesh.path: " + st.message()};
+      st = LoadMeshFile(source, limits, &mesh, &mesh_warnings);
+    } else {
+      source = "embedded " + o.mesh().format() + " data";
+      st = LoadMeshBytes(o.mesh().data(), o.mesh().format(), limits, &mesh, &mesh_warnings);
+    }
+    if (!st.ok()) return {st.code(), field + ".mesh: " + st.message()};
+    for (const auto& w : mesh_warnings) warnings->push_back(field + ".mesh: " + w);
+    for (Vec3d& v : mesh.vertices) v = place.Apply(v);
+    if (place.linear.determinant() < 0)  // a mirroring scale turns the mesh inside out
+      for (auto& t : mesh.triangles) std::swap(t(1), t(2));
+
+    switch (s.mode()) {
+      case v1::Sampling::VERTICES:
+        *points = mesh.vertices;
+        *volume = std::pow(dx / 2, 3);  // the seed's p_vol
+        return Status::Ok();
+      case v1::Sampling::SURFACE:
+        SampleMeshSurface(mesh, spacing, seed, points);
+        break;
+      default: {
+        std::vector<std::string> fill_warnings;
+        st = SampleMeshVolume(mesh, spacing, jitter, seed, points, &fill_warnings);
+        for (const auto& w : fill_warnings) warnings->push_back(field + ".mesh: " + w);
+        if (!st.ok()) return {st.code(), field + ".mesh: " + source + ": " + st.message()};
+      }
+    }
+  } else {
+    // Primitives: the inside test in the shape's frame, on a lattice over the world bounds.
+    InsideFn local;
+    Eigen::AlignedBox3d box;
+    switch (o.shape_case()) {
+      case v1::Object::kBox: {
+        const Vec3d half = ToVec(o.box().size()) / 2;
+        box = Eigen::AlignedBox3d(-half, half);
+        local = InsideBox(box);
+        break;
+      }
+      case v1::Object::kSphere: {
+        const double r = o.sphere().radius();
+        box = Eigen::AlignedBox3d(Vec3d::Constant(-r), Vec3d::Constant(r));
+        local = InsideSphere(Vec3d::Zero(), r);
+        break;
+      }
+      default: {
+        const double r = o.cylinder().radius(), h = o.cylinder().height();
+        box = Eigen::AlignedBox3d(Vec3d(-r, 0, -r), Vec3d(r, h, r));
+        local = InsideCylinder(Vec3d::Zero(), Vec3d::UnitY(), r, h);
+      }
+    }
+    const Eigen::Matrix3d inverse = place.linear.inverse();
+    Eigen::AlignedBox3d world;
+    for (int c = 0; c < 8; ++c) world.extend(place.Apply(box.corner(Eigen::AlignedBox3d::CornerType(c))));
+    const InsideFn inside = [&](const Vec3d& x) { return local(inverse * (x - place.translation)); };
+    if (s.mode() == v1::Sampling::SURFACE)
+      return InvalidArgumentError(field + ".sampling.mode: SURFACE needs a mesh shape");
+    SampleLattice(world, spacing, jitter, seed, inside, points);
+  }
+  if (points->empty())
+    return InvalidArgumentError(field + ": no particles: the shape is thinner than the spacing " +
+                                std::to_string(spacing) + " m");
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::vector<std::string> MeshPathFromEnvironment() {
+  std::vector<std::string> out;
+  const char* env = std::getenv("MPM_MESH_PATH");
+  if (!env) return out;
+  std::stringstream s(env);
+  for (std::string dir; std::getline(s, dir, ':');)
+    if (!dir.empty()) out.push_back(dir);
+  return out;
+}
+
+std::vector<std::string> DefaultMeshPath(const std::string& scene_dir,
+                                         const std::vector<std::string>& flags) {
+  std::vector<std::string> out = flags;
+  for (const auto& dir : MeshPathFromEnvironment()) out.push_back(dir);
+  for (const fs::path& dir : {fs::path(scene_dir.empty() ? "." : scene_dir) / ".." / ".." / "shared" / "meshes",
+                             fs::path("..") / "shared" / "meshes"}) {
+    std::error_code ec;
+    if (fs::is_directory(dir, ec)) out.push_back(fs::weakly_canonical(dir, ec).string());
+  }
+  return out;
+}
+
+Status ResolveMeshPath(const std::string& path, const SceneBuildOptions& options,
+                       std::string* resolved) {
+  if (fs::path(path).is_absolute()) {
+    if (!fs::exists(path)) return {StatusCode::kNotFound, "\"" + path + "\" does not exist"};
+    *resolved = path;
+    return Status::Ok();
+  }
+  std::vector<std::string> dirs{options.scene_dir.empty() ? "." : options.scene_dir};
+  dirs.insert(dirs.end(), options.mesh_path.begin(), options.mesh_path.end());
+  std::string tried;
+  for (const auto& dir : dirs) {
+    const fs::path candidate = fs::path(dir) / path;
+    if (fs::is_regular_file(candidate)) {
+      *resolved = candidate.string();
+      return Status::Ok();
+    }
+    tried += (tried.empty() ? "" : ", ") + candidate.string();
+  }
+  return {StatusCode::kNotFound, "\"" + path + "\" not found (looked in " + tried +
+                                     "; add folders with --mesh-path or MPM_MESH_PATH)"};
+}
+
+Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSetup* setup,
+                  std::vector<std::string>* warnings) {
+  if (Status s = ValidateScene(scene, options.limits); !s.ok()) return s;
+  *setup = SceneSetup{};
+  Model& m = setup->model;
+
+  // Domain: dx from the longest axis.
+  const v1::Domain& d = scene.domain();
+  const Vec3d extent = d.has_extent() ? ToVec(d.extent()) : Vec3d::Ones();
+  const int resolution = d.has_resolution() ? int(d.resolution()) : 128;
+  const double dx = extent.maxCoeff() / resolution;
+  for (int a = 0; a < 3; ++a) m.resolution(a) = std::max(8, int(std::lround(extent(a) / dx)));
+  m.dx = Real(dx);
+  m.bound = d.has_boundary_cells() ? int(d.boundary_cells()) : 3;
+  for (int a = 0; a < 3; ++a)
+    if (2 * m.bound + 2 >= m.resolution(a))
+      return InvalidArgumentError("domain.boundary_cells: " + std::to_string(m.bound) +
+                                  " leaves no interior on an axis of " +
+                                  std::to_string(m.resolution(a)) + " cells");
+  const v1::WallOverrides& f = d.faces();
+  const v1::Wall* faces[] = {&f.x_min(), &f.x_max(), &f.y_min(), &f.y_max(), &f.z_min(), &f.z_max()};
+  const bool has_face[] = {f.has_x_min(), f.has_x_max(), f.has_y_min(), f.has_y_max(), f.has_z_min(), f.has_z_max()};
+  for (int i = 0; i < 6; ++i) m.walls[i] = ToWall(has_face[i] ? *faces[i] : d.walls());
+  m.gravity = scene.has_gravity() ? ToVec(scene.gravity()).cast<Real>() : Vec3(0, -9.8f, 0);
+
+  // Time.
+  const v1::Time& t = scene.time();
+  if (t.has_frame_duration()) m.frame_dt = t.frame_duration();
+  setup->frames = t.has_frames() ? t.frames() : 300;
+  if (t.has_cfl()) {
+    m.time_step.mode = TimeStepMode::kCfl;
+    if (t.cfl().has_cfl()) m.time_step.cfl = t.cfl().cfl();
+    if (t.cfl().has_wave_cfl()) m.time_step.wave_cfl = t.cfl().wave_cfl();
+    if (t.cfl().has_dt_max()) m.time_step.dt_max = t.cfl().dt_max();
+  } else if (t.has_fixed() && t.fixed().has_dt()) {
+    m.time_step.dt = t.fixed().dt();
+  }
+
+  // Materials by name: the seed's three, then the scene's.
+  std::map<std::string, NamedMaterial> named{{"fluid", {SeedFluid(), 1}},
+                                             {"elastic", {SeedElastic(), 1}},
+                                             {"snow", {SeedSnow(), 1}}};
+  for (const v1::Material& sm : scene.materials())
+    named[sm.name()] = {ToMaterial(sm.name(), sm, Material{}), sm.has_density() ? sm.density() : 1};
+
+  // Objects: one material table entry per object (so overrides never leak between objects).
+  m.materials.clear();
+  std::size_t total = 0;
+  std::vector<std::vector<Vec3d>> object_points(scene.objects_size());
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    const v1::Object& o = scene.objects(i);
+    const std::string field = "objects[" + std::to_string(i) + "]";
+    const NamedMaterial& nm = named.at(o.material());
+    Material mat = nm.material;
+    if (o.has_material_overrides()) mat = ToMaterial(mat.name, o.material_overrides(), mat);
+    m.materials.push_back(mat);
+    double volume = 0;
+    std::vector<Vec3d>& points = object_points[i];
+    if (Status s = SampleObject(o, field, options, dx, ObjectSeed(scene.seed(), i), &points,
+                                &volume, warnings);
+        !s.ok())
+      return s;
+    total += points.size();
+    if (total > options.limits.max_particles)
+      return {StatusCode::kResourceExhausted,
+              field + ": the scene reaches " + std::to_string(total) +
+                  " particles, above the limit " + std::to_string(options.limits.max_particles)};
+    const double rho = o.has_density() ? o.density() : nm.density;
+    const Vec3d lo = Vec3d::Constant(0.5 * dx);
+    const Vec3d hi = (m.resolution.cast<double>() - Vec3d::Constant(0.5)) * dx;
+    std::size_t outside = 0;
+    for (const Vec3d& x : points)
+      outside += !((x.array() >= lo.array()).all() && (x.array() < hi.array()).all());
+    if (outside > 0) {
+      std::ostringstream s;
+      s << field << ": " << outside << " of " << points.size()
+        << " particles lie outside the domain [0, " << (m.resolution.cast<double>() * dx).transpose()
+        << "] m (check transform.translation and scale)";
+      return InvalidArgumentError(s.str());
+    }
+    const Vec3 velocity = ToVec(o.velocity()).cast<Real>();
+    for (const Vec3d& x : points)
+      setup->state.particles.Add(x.cast<Real>(), velocity, Real(rho * volume), Real(volume),
+                                 static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(i));
+    setup->object_names.push_back(o.name());
+    setup->object_materials.push_back(o.material());
+  }
+
+  // Output.
+  const v1::Output& out = scene.output();
+  for (int a : out.attributes()) {
+    setup->output.velocity |= a == v1::Output::VELOCITY;
+    setup->output.material |= a == v1::Output::MATERIAL;
+    setup->output.object |= a == v1::Output::OBJECT;
+  }
+  setup->output.meshing = out.meshing();
+  if (out.has_mesh_resolution()) setup->output.mesh_resolution = int(out.mesh_resolution());
+  if (out.has_iso_level()) setup->output.iso_level = out.iso_level();
+
+  if (Status s = ValidateModel(m); !s.ok()) return InternalError("model: " + s.message());
+  return ValidateState(m, setup->state);
+}
+
+}  // namespace mpm

@@ -1,0 +1,30 @@
+// What a scene becomes: the engine's Model and initial State, plus what the service needs to
+// run and describe it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/model.h"
+#include "core/state.h"
+
+namespace mpm {
+
+struct OutputSettings {
+  bool velocity = false, material = false, object = false;  // per-particle attributes
+  bool meshing = false;
+  int mesh_resolution = 176;  // density grid cells along the longest axis (seed 3.1)
+  double iso_level = 0.125;   // seed 3.1
+};
+
+struct SceneSetup {
+  Model model;
+  State state;
+  std::vector<std::string> object_names;      // indexed by Particles::object
+  std::vector<std::string> object_materials;  // material name per object
+  std::int64_t frames = 300;
+  OutputSettings output;
+};
+
+}  // namespace mpm

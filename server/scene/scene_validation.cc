@@ -1,0 +1,236 @@
+#include "scene/scene_validation.h"
+
+#include <cmath>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "core/problems.h"
+
+namespace mpm {
+namespace {
+
+using v1::Scene;
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// "x must be in [lo, hi]"-style checks that print the offending value.
+void InRange(Problems* p, const std::string& field, double v, double lo, double hi, bool lo_open,
+             bool hi_open) {
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  p->Check(ok, field, Num(v) + " is outside " + (lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) +
+                          (hi_open ? ")" : "]"));
+}
+
+void Positive(Problems* p, const std::string& field, double v) {
+  p->Check(std::isfinite(v) && v > 0, field, Num(v) + " must be > 0");
+}
+
+void CheckVec3Finite(Problems* p, const std::string& field, const v1::Vec3& v) {
+  p->Check(std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()), field,
+           "must be finite");
+}
+
+void CheckWall(Problems* p, const std::string& field, const v1::Wall& w) {
+  InRange(p, field + ".friction", w.friction(), 0, 10, false, false);
+}
+
+void CheckElasticParameters(Problems* p, const std::string& f, bool has_e, double e, bool has_nu,
+                            double nu) {
+  if (has_e) Positive(p, f + ".youngs_modulus", e);
+  if (has_nu) InRange(p, f + ".poisson_ratio", nu, 0, 0.5, false, true);
+}
+
+// Checks the numeric parameters of a material (or of an object's overrides).
+void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m) {
+  switch (m.model_case()) {
+    case v1::Material::kFluid:
+      if (m.fluid().has_bulk_modulus()) Positive(p, f + ".fluid.bulk_modulus", m.fluid().bulk_modulus());
+      break;
+    case v1::Material::kElastic:
+      CheckElasticParameters(p, f + ".elastic", m.elastic().has_youngs_modulus(),
+                             m.elastic().youngs_modulus(), m.elastic().has_poisson_ratio(),
+                             m.elastic().poisson_ratio());
+      break;
+    case v1::Material::kSnow: {
+      const v1::Snow& s = m.snow();
+      CheckElasticParameters(p, f + ".snow", s.has_youngs_modulus(), s.youngs_modulus(),
+                             s.has_poisson_ratio(), s.poisson_ratio());
+      if (s.has_hardening()) InRange(p, f + ".snow.hardening", s.hardening(), 0, 100, false, false);
+      if (s.has_theta_c()) InRange(p, f + ".snow.theta_c", s.theta_c(), 0, 1, false, true);
+      if (s.has_theta_s()) InRange(p, f + ".snow.theta_s", s.theta_s(), 0, 10, false, false);
+      break;
+    }
+    case v1::Material::MODEL_NOT_SET:
+      break;
+  }
+  if (m.has_density()) Positive(p, f + ".density", m.density());
+}
+
+}  // namespace
+
+Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
+  Problems p, over_limit;
+
+  // Domain.
+  const v1::Domain& d = scene.domain();
+  if (d.has_extent()) {
+    InRange(&p, "domain.extent.x", d.extent().x(), 0, 100, true, false);
+    InRange(&p, "domain.extent.y", d.extent().y(), 0, 100, true, false);
+    InRange(&p, "domain.extent.z", d.extent().z(), 0, 100, true, false);
+  }
+  if (d.has_resolution()) {
+    p.Check(d.resolution() >= 8, "domain.resolution", Num(d.resolution()) + " is below the minimum 8");
+    over_limit.Check(d.resolution() <= limits.max_resolution, "domain.resolution",
+                     Num(d.resolution()) + " is above the limit " + Num(limits.max_resolution));
+  }
+  if (d.has_boundary_cells())
+    InRange(&p, "domain.boundary_cells", d.boundary_cells(), 1, 16, false, false);
+  CheckWall(&p, "domain.walls", d.walls());
+  const v1::WallOverrides& f = d.faces();
+  const char* face_names[] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+  const v1::Wall* faces[] = {&f.x_min(), &f.x_max(), &f.y_min(), &f.y_max(), &f.z_min(), &f.z_max()};
+  for (int i = 0; i < 6; ++i) CheckWall(&p, std::string("domain.faces.") + face_names[i], *faces[i]);
+
+  // Time.
+  const v1::Time& t = scene.time();
+  if (t.has_frame_duration())
+    InRange(&p, "time.frame_duration", t.frame_duration(), 0, 10, true, false);
+  // dt is bounded by the frame duration, or by the default one when that is invalid.
+  const bool frame_ok = t.frame_duration() > 0 && t.frame_duration() <= 10;
+  const double frame = t.has_frame_duration() && frame_ok ? t.frame_duration() : 1.0 / 120;
+  if (t.has_frames()) {
+    p.Check(t.frames() >= 1, "time.frames", "must be at least 1");
+    over_limit.Check(t.frames() <= limits.max_frames, "time.frames",
+                     Num(t.frames()) + " is above the limit " + Num(limits.max_frames));
+  }
+  if (t.has_fixed() && t.fixed().has_dt())
+    InRange(&p, "time.fixed.dt", t.fixed().dt(), 0, frame, true, false);
+  if (t.has_cfl()) {
+    if (t.cfl().has_cfl()) InRange(&p, "time.cfl.cfl", t.cfl().cfl(), 0, 1, true, false);
+    if (t.cfl().has_wave_cfl()) InRange(&p, "time.cfl.wave_cfl", t.cfl().wave_cfl(), 0, 1, true, false);
+    if (t.cfl().has_dt_max()) Positive(&p, "time.cfl.dt_max", t.cfl().dt_max());
+  }
+  if (scene.has_gravity()) CheckVec3Finite(&p, "gravity", scene.gravity());
+
+  // Materials: the seed's three always exist; entries add or replace by name.
+  std::set<std::string> materials{"fluid", "elastic", "snow"};
+  std::set<std::string> defined;
+  std::map<std::string, v1::Material::ModelCase> model_of{{"fluid", v1::Material::kFluid},
+                                                          {"elastic", v1::Material::kElastic},
+                                                          {"snow", v1::Material::kSnow}};
+  for (int i = 0; i < scene.materials_size(); ++i) {
+    const v1::Material& m = scene.materials(i);
+    const std::string field = "materials[" + std::to_string(i) + "]";
+    p.Check(!m.name().empty(), field + ".name", "is required");
+    p.Check(defined.insert(m.name()).second || m.name().empty(), field + ".name",
+            "\"" + m.name() + "\" is defined twice");
+    p.Check(m.model_case() != v1::Material::MODEL_NOT_SET, field,
+            "needs one of fluid, elastic, snow");
+    CheckMaterialModel(&p, field, m);
+    materials.insert(m.name());
+    model_of[m.name()] = m.model_case();
+  }
+
+  // Objects.
+  p.Check(scene.objects_size() > 0, "objects", "a scene needs at least one object");
+  over_limit.Check(std::size_t(scene.objects_size()) <= limits.max_objects, "objects",
+                   Num(scene.objects_size()) + " objects is above the limit " + Num(limits.max_objects));
+  static const std::regex kName("[A-Za-z0-9_.-]{1,64}");
+  std::set<std::string> names;
+  std::size_t mesh_bytes = 0;
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    const v1::Object& o = scene.objects(i);
+    const std::string field = "objects[" + std::to_string(i) + "]";
+    p.Check(std::regex_match(o.name(), kName), field + ".name",
+            "\"" + o.name() + "\" must be 1 to 64 of A-Z a-z 0-9 _ . -");
+    p.Check(names.insert(o.name()).second || o.name().empty(), field + ".name",
+            "\"" + o.name() + "\" is used by an earlier object");
+    if (o.material().empty())
+      p.Check(false, field + ".material", "is required");
+    else
+      p.Check(materials.count(o.material()) > 0, field + ".material",
+              "unknown material \"" + o.material() + "\"");
+
+    const bool is_mesh = o.shape_case() == v1::Object::kMesh;
+    switch (o.shape_case()) {
+      case v1::Object::kMesh: {
+        const v1::MeshShape& m = o.mesh();
+        p.Check(m.path().empty() != m.data().empty(), field + ".mesh", "needs exactly one of path, data");
+        p.Check(m.data().empty() || !m.format().empty(), field + ".mesh.format",
+                "is required with data (a file extension such as \"obj\")");
+        mesh_bytes += m.data().size();
+        break;
+      }
+      case v1::Object::kBox:
+        Positive(&p, field + ".box.size.x", o.box().size().x());
+        Positive(&p, field + ".box.size.y", o.box().size().y());
+        Positive(&p, field + ".box.size.z", o.box().size().z());
+        break;
+      case v1::Object::kSphere:
+        Positive(&p, field + ".sphere.radius", o.sphere().radius());
+        break;
+      case v1::Object::kCylinder:
+        Positive(&p, field + ".cylinder.radius", o.cylinder().radius());
+        Positive(&p, field + ".cylinder.height", o.cylinder().height());
+        break;
+      case v1::Object::SHAPE_NOT_SET:
+        p.Check(false, field, "needs a shape: one of mesh, box, sphere, cylinder");
+        break;
+    }
+
+    const v1::Transform& tr = o.transform();
+    CheckVec3Finite(&p, field + ".transform.translation", tr.translation());
+    CheckVec3Finite(&p, field + ".transform.rotation_deg", tr.rotation_deg());
+    if (tr.has_scale()) Positive(&p, field + ".transform.scale", tr.scale());
+    if (tr.has_scale_xyz()) {
+      p.Check(!tr.has_scale(), field + ".transform", "give scale or scale_xyz, not both");
+      Positive(&p, field + ".transform.scale_xyz.x", tr.scale_xyz().x());
+      Positive(&p, field + ".transform.scale_xyz.y", tr.scale_xyz().y());
+      Positive(&p, field + ".transform.scale_xyz.z", tr.scale_xyz().z());
+    }
+    CheckVec3Finite(&p, field + ".velocity", o.velocity());
+    if (o.has_density()) Positive(&p, field + ".density", o.density());
+
+    const v1::Sampling& s = o.sampling();
+    p.Check(s.mode() != v1::Sampling::VERTICES || is_mesh, field + ".sampling.mode",
+            "VERTICES needs a mesh shape");
+    if (s.has_spacing() && s.has_particles_per_cell())
+      p.Check(false, field + ".sampling", "give spacing or particles_per_cell, not both");
+    if (s.has_spacing()) Positive(&p, field + ".sampling.spacing", s.spacing());
+    if (s.has_particles_per_cell())
+      InRange(&p, field + ".sampling.particles_per_cell", s.particles_per_cell(), 1, 512, false, false);
+    if (s.has_jitter()) InRange(&p, field + ".sampling.jitter", s.jitter(), 0, 1, false, true);
+
+    if (o.has_material_overrides()) {
+      const v1::Material& mo = o.material_overrides();
+      CheckMaterialModel(&p, field + ".material_overrides", mo);
+      const auto it = model_of.find(o.material());
+      if (it != model_of.end() && mo.model_case() != v1::Material::MODEL_NOT_SET)
+        p.Check(mo.model_case() == it->second, field + ".material_overrides",
+                "model differs from material \"" + o.material() + "\"");
+    }
+  }
+  over_limit.Check(mesh_bytes <= limits.max_mesh_bytes, "objects[].mesh.data",
+                   Num(double(mesh_bytes)) + " bytes of embedded meshes is above the limit " +
+                       Num(double(limits.max_mesh_bytes)));
+
+  // Output.
+  const v1::Output& out = scene.output();
+  if (out.has_mesh_resolution())
+    InRange(&p, "output.mesh_resolution", out.mesh_resolution(), 16, 1024, false, false);
+  if (out.has_iso_level()) InRange(&p, "output.iso_level", out.iso_level(), 0, 1, true, true);
+
+  if (p.empty() && over_limit.empty()) return Status::Ok();
+  if (p.empty()) return {StatusCode::kResourceExhausted, over_limit.ToStatus().message()};
+  for (const auto& l : over_limit.lines()) p.Add(l);
+  return p.ToStatus();
+}
+
+}  // namespace mpm

@@ -1,0 +1,268 @@
+// Scene -> Model + State: sampling counts and volumes, the seed scene, materials, meshes by
+// path and by bytes, errors; and the whole 300-frame seed animation in float32.
+#include "scene/scene_builder.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/diagnostics.h"
+#include "core/solver.h"
+#include "scene/scene_json.h"
+
+namespace mpm {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string MeshDir() {
+  const char* env = std::getenv("MPM_MESH_DIR");
+  return env && *env ? env : "../shared/meshes";
+}
+
+bool HaveSeedMeshes() {
+  for (const char* f : {"bunny.obj", "spot.obj", "armadillo.obj"})
+    if (!std::filesystem::exists(MeshDir() + "/" + f)) return false;
+  return true;
+}
+
+#define REQUIRE_SEED_MESHES()                                                              \
+  if (!HaveSeedMeshes())                                                                   \
+  GTEST_SKIP() << "seed meshes not found in " << MeshDir()                                 \
+               << " (set MPM_MESH_DIR to the folder with bunny.obj, spot.obj, armadillo.obj)"
+
+SceneBuildOptions Options() {
+  SceneBuildOptions o;
+  o.scene_dir = MPM_SCENES_DIR;
+  o.mesh_path = {MeshDir()};
+  return o;
+}
+
+Status Build(const std::string& json, SceneSetup* setup) {
+  v1::Scene scene;
+  if (Status s = ParseSceneJson(json, "test", &scene); !s.ok()) return s;
+  std::vector<std::string> warnings;
+  return BuildScene(scene, Options(), setup, &warnings);
+}
+
+Status BuildFile(const std::string& file, SceneSetup* setup) {
+  v1::Scene scene;
+  if (Status s = LoadSceneFile(std::string(MPM_SCENES_DIR) + "/" + file, &scene); !s.ok()) return s;
+  std::vector<std::string> warnings;
+  return BuildScene(scene, Options(), setup, &warnings);
+}
+
+double TotalVolume(const Particles& ps) {
+  double v = 0;
+  for (Real x : ps.vol0) v += x;
+  return v;
+}
+
+std::string OneObject(const std::string& shape, const std::string& extra = "") {
+  return R"({"domain": {"resolution": 64}, "objects": [{"name": "o", "material": "fluid", )" + shape +
+         R"(, "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}})" + extra + "}]}";
+}
+
+TEST(SceneBuilderTest, BoxFillIsExactOnTheLattice) {
+  SceneSetup s;
+  ASSERT_TRUE(Build(OneObject(R"("box": {"size": {"x": 0.25, "y": 0.125, "z": 0.125}})"), &s).ok());
+  EXPECT_EQ(s.state.particles.size(), 32u * 16u * 16u);  // spacing dx / 2 = 1/128
+  EXPECT_NEAR(TotalVolume(s.state.particles), 0.25 * 0.125 * 0.125, 1e-9);
+  EXPECT_FLOAT_EQ(s.state.particles.mass[0], s.state.particles.vol0[0]);  // rho = 1
+}
+
+TEST(SceneBuilderTest, SphereAndCylinderVolumesWithinTwoPercent) {
+  SceneSetup s;
+  ASSERT_TRUE(Build(OneObject(R"("sphere": {"radius": 0.15})"), &s).ok());
+  const double sphere = 4.0 / 3 * M_PI * std::pow(0.15, 3);
+  EXPECT_NEAR(TotalVolume(s.state.particles), sphere, 0.02 * sphere);
+  ASSERT_TRUE(Build(OneObject(R"("cylinder": {"radius": 0.1, "height": 0.2})",
+                              R"(, "sampling": {"particles_per_cell": 27})"), &s).ok());
+  const double cylinder = M_PI * 0.01 * 0.2;
+  EXPECT_NEAR(TotalVolume(s.state.particles), cylinder, 0.02 * cylinder);
+  EXPECT_NEAR(s.state.particles.vol0[0], std::pow(1.0 / 64 / 3, 3), 1e-12);
+}
+
+TEST(SceneBuilderTest, SameSeedSameParticlesOtherSeedOtherJitter) {
+  const std::string shape = R"("sphere": {"radius": 0.1})";
+  const std::string jitter = R"(, "sampling": {"jitter": 0.5})";
+  SceneSetup a, b, c;
+  ASSERT_TRUE(Build(OneObject(shape, jitter), &a).ok());
+  ASSERT_TRUE(Build(OneObject(shape, jitter), &b).ok());
+  std::string other = OneObject(shape, jitter);
+  other.insert(other.size() - 1, R"(, "seed": 99)");
+  ASSERT_TRUE(Build(other, &c).ok());
+  ASSERT_EQ(a.state.particles.size(), b.state.particles.size());
+  EXPECT_EQ(a.state.particles.x, b.state.particles.x);
+  EXPECT_NE(a.state.particles.x, c.state.particles.x);
+}
+
+TEST(SceneBuilderTest, TransformRotatesScalesAndPlaces) {
+  std::string rotated = R"({"domain": {"resolution": 64}, "objects": [{"name": "o", "material": "fluid",
+      "box": {"size": {"x": 0.25, "y": 0.125, "z": 0.125}},
+      "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}, "rotation_deg": {"x": 0, "y": 0, "z": 90}, "scale": 2}}]})";
+  SceneSetup r;
+  ASSERT_TRUE(Build(rotated, &r).ok());
+  const auto stats = ComputeObjectStats(r.state, 1);
+  const Vec3d size = stats[0].hi - stats[0].lo;
+  // Scaled by 2 then turned 90 degrees about z: 0.25 x 0.5 x 0.25, centred at 0.5.
+  EXPECT_NEAR(size.x(), 0.25, 2.0 / 128);
+  EXPECT_NEAR(size.y(), 0.5, 2.0 / 128);
+  EXPECT_NEAR(size.z(), 0.25, 2.0 / 128);
+  EXPECT_NEAR(stats[0].centroid.x(), 0.5, 1e-3);
+  EXPECT_NEAR(TotalVolume(r.state.particles), 8 * 0.25 * 0.125 * 0.125, 0.02 * 8 * 0.0039);
+}
+
+TEST(SceneBuilderTest, SeedSceneLoadsOneParticlePerVertexAsTheSeed) {
+  REQUIRE_SEED_MESHES();
+  SceneSetup s;
+  const Status st = BuildFile("seed.json", &s);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  const auto stats = ComputeObjectStats(s.state, 3);
+  EXPECT_EQ(stats[0].particles, 35947u);
+  EXPECT_EQ(stats[1].particles, 2930u);
+  EXPECT_EQ(stats[2].particles, 2502u);
+  EXPECT_EQ(s.object_names, (std::vector<std::string>{"bunny", "spot", "armadillo"}));
+  EXPECT_EQ(s.model.resolution, Vec3i(128, 128, 128));
+  EXPECT_EQ(s.model.time_step.dt, 1e-4);
+  EXPECT_EQ(s.frames, 300);
+  EXPECT_TRUE(s.output.meshing);
+  EXPECT_EQ(s.output.mesh_resolution, 176);
+  // p_vol = (dx / 2)^3, rho = 1, x = vertex * scale + offset.
+  EXPECT_FLOAT_EQ(s.state.particles.vol0[0], std::pow(1.0f / 256, 3.0f));
+  EXPECT_FLOAT_EQ(s.state.particles.mass[0], s.state.particles.vol0[0]);
+  EXPECT_EQ(s.model.materials[0].type, MaterialType::kFluid);
+  EXPECT_EQ(s.model.materials[2].type, MaterialType::kSnow);
+  // Every bunny vertex lies within the seed's placement of the mesh's bounds.
+  EXPECT_NEAR(stats[0].lo.x(), 0.5 - 1.5 * 0.094690, 1e-5);
+  EXPECT_NEAR(stats[0].hi.y(), 0.2 + 1.5 * 0.187321, 1e-5);
+}
+
+TEST(SceneBuilderTest, SeedVolumeFillsTheClosedMeshes) {
+  REQUIRE_SEED_MESHES();
+  SceneSetup s;
+  const Status st = BuildFile("seed-volume.json", &s);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  const auto stats = ComputeObjectStats(s.state, 3);
+  for (const auto& o : stats) EXPECT_GT(o.particles, 1000u);
+  EXPECT_NEAR(s.state.particles.vol0[0], std::pow(1.0 / 256, 3), 1e-12);  // 8 per cell
+}
+
+TEST(SceneBuilderTest, EmbeddedMeshBytesGiveTheSameParticlesAsThePath) {
+  REQUIRE_SEED_MESHES();
+  std::ifstream in(MeshDir() + "/spot.obj", std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  v1::Scene by_path, by_bytes;
+  ASSERT_TRUE(LoadSceneFile(std::string(MPM_SCENES_DIR) + "/seed.json", &by_path).ok());
+  by_path.mutable_objects()->DeleteSubrange(2, 1);
+  by_path.mutable_objects()->DeleteSubrange(0, 1);
+  by_bytes = by_path;
+  by_bytes.mutable_objects(0)->mutable_mesh()->clear_path();
+  by_bytes.mutable_objects(0)->mutable_mesh()->set_data(bytes.str());
+  by_bytes.mutable_objects(0)->mutable_mesh()->set_format("obj");
+  SceneSetup a, b;
+  std::vector<std::string> w;
+  SceneBuildOptions no_search;  // bytes need no search path
+  ASSERT_TRUE(BuildScene(by_path, Options(), &a, &w).ok());
+  ASSERT_TRUE(BuildScene(by_bytes, no_search, &b, &w).ok());
+  EXPECT_EQ(a.state.particles.x, b.state.particles.x);
+  EXPECT_EQ(a.state.particles.size(), 2930u);
+}
+
+TEST(SceneBuilderTest, MaterialOverridesArePerObject) {
+  SceneSetup s;
+  const Status st = BuildFile("jelly-cubes.json", &s);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  ASSERT_EQ(s.model.materials.size(), 3u);
+  EXPECT_EQ(s.model.materials[0].youngs_modulus, 2000);
+  EXPECT_EQ(s.model.materials[1].youngs_modulus, 5000);
+  EXPECT_EQ(s.model.materials[2].youngs_modulus, 20000);
+  EXPECT_EQ(s.model.walls[kYMin].friction, Real(0.5));
+  EXPECT_EQ(s.model.time_step.mode, TimeStepMode::kCfl);
+}
+
+TEST(SceneBuilderTest, ExampleScenesBuild) {
+  for (const char* file : {"default.json", "snowball-wall.json", "jelly-cubes.json"}) {
+    SceneSetup s;
+    const Status st = BuildFile(file, &s);
+    EXPECT_TRUE(st.ok()) << file << ": " << st.ToString();
+    EXPECT_GT(s.state.particles.size(), 1000u) << file;
+  }
+  SceneSetup dam;
+  ASSERT_TRUE(BuildFile("dam-break.json", &dam).ok());
+  EXPECT_EQ(dam.state.particles.size(), 1048576u);
+}
+
+TEST(SceneBuilderTest, MissingMeshListsWhereItLooked) {
+  SceneSetup s;
+  const Status st = Build(OneObject(R"("mesh": {"path": "no-such-mesh.obj"})"), &s);
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_THAT(st.message(), HasSubstr("objects[0].mesh.path"));
+  EXPECT_THAT(st.message(), HasSubstr("no-such-mesh.obj"));
+  EXPECT_THAT(st.message(), HasSubstr("MPM_MESH_PATH"));
+}
+
+TEST(SceneBuilderTest, ObjectOutsideTheDomainIsRefused) {
+  SceneSetup s;
+  std::string json = OneObject(R"("sphere": {"radius": 0.1})");
+  json.replace(json.find("\"x\": 0.5"), 8, "\"x\": 0.95");
+  const Status st = Build(json, &s);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(st.message(), HasSubstr("objects[0]:"));
+  EXPECT_THAT(st.message(), HasSubstr("lie outside the domain"));
+}
+
+TEST(SceneBuilderTest, ParticleLimitIsResourceExhausted) {
+  v1::Scene scene;
+  ASSERT_TRUE(ParseSceneJson(OneObject(R"("sphere": {"radius": 0.2})"), "t", &scene).ok());
+  SceneBuildOptions o = Options();
+  o.limits.max_particles = 1000;
+  SceneSetup s;
+  std::vector<std::string> w;
+  const Status st = BuildScene(scene, o, &s, &w);
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(st.message(), HasSubstr("above the limit 1000"));
+}
+
+// A float32 port of the seed multiplies the fluid's F up to ~7e8 and feeds 0/0 into its Jp from
+// frame ~45. Here every quantity stays finite for all 300 frames, the fluid keeps F = I, and
+// the three objects end up resting on the floor.
+TEST(SeedAnimationTest, AllThreeHundredFramesStayFiniteInFloat32) {
+  REQUIRE_SEED_MESHES();
+  SceneSetup seed;
+  ASSERT_TRUE(BuildFile("seed.json", &seed).ok());
+  const auto start = ComputeObjectStats(seed.state, 3);
+  Workspace ws;
+  for (int f = 0; f < seed.frames; ++f) {
+    const Status s = AdvanceFrame(seed.model, &seed.state, &ws);
+    ASSERT_TRUE(s.ok()) << "frame " << f + 1 << ": " << s.ToString();
+    for (const ObjectStats& o : ComputeObjectStats(seed.state, 3))
+      ASSERT_TRUE(o.finite) << "frame " << f + 1;
+  }
+  EXPECT_EQ(seed.state.substep, 300 * 84);
+  const Particles& ps = seed.state.particles;
+  double max_f_dev = 0, min_j = 1e9, max_j = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    if (seed.model.materials[ps.material[p]].type != MaterialType::kFluid) continue;
+    max_f_dev = std::max(max_f_dev, double((ps.f[p] - Mat3::Identity()).norm()));
+    min_j = std::min(min_j, double(ps.j[p]));
+    max_j = std::max(max_j, double(ps.j[p]));
+  }
+  EXPECT_EQ(max_f_dev, 0);
+  EXPECT_GT(min_j, 0.2);
+  EXPECT_LT(max_j, 5);
+  const auto end = ComputeObjectStats(seed.state, 3);
+  for (int o = 0; o < 3; ++o) {
+    EXPECT_LT(end[o].centroid(1), start[o].centroid(1)) << "object " << o;
+    EXPECT_LT(end[o].lo(1), 0.1) << "object " << o << " reached the floor";
+  }
+}
+
+}  // namespace
+}  // namespace mpm

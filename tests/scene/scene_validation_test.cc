@@ -1,0 +1,107 @@
+// Each validation rule, with its field path and reason; all problems reported at once.
+#include "scene/scene_validation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "scene/scene_json.h"
+
+namespace mpm {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+v1::Scene Parse(const std::string& json) {
+  v1::Scene scene;
+  const Status s = ParseSceneJson(json, "test", &scene);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return scene;
+}
+
+const char* kValid = R"({"objects": [{"name": "a", "material": "fluid", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+                        "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}]})";
+
+TEST(SceneValidationTest, MinimalSceneIsValid) {
+  EXPECT_TRUE(ValidateScene(Parse(kValid), SceneLimits{}).ok());
+}
+
+TEST(SceneValidationTest, ReportsEveryProblemWithItsFieldPath) {
+  const v1::Scene scene = Parse(R"({
+    "domain": {"resolution": 4, "boundary_cells": 40, "walls": {"friction": -1}},
+    "time": {"frame_duration": 0, "fixed": {"dt": 1}},
+    "materials": [{"name": "goo", "elastic": {"poisson_ratio": 0.5}}, {"name": "goo", "fluid": {}}],
+    "objects": [
+      {"name": "a", "material": "fluid", "box": {"size": {"x": 0.1, "y": -1, "z": 0.1}}},
+      {"name": "a", "material": "fluid", "sphere": {"radius": 0.1}},
+      {"name": "bad name!", "material": "snowy", "sphere": {"radius": 0.1}},
+      {"name": "c", "material": "snow"},
+      {"name": "d", "material": "fluid", "sphere": {"radius": 0.1}, "sampling": {"mode": "VERTICES", "jitter": 1}},
+      {"name": "e", "material": "fluid", "mesh": {"data": "AAAA"}},
+      {"name": "f", "material": "elastic", "sphere": {"radius": 0.1},
+       "transform": {"scale": 2, "scale_xyz": {"x": 1, "y": 1, "z": 1}},
+       "material_overrides": {"fluid": {"bulk_modulus": 10}}}
+    ],
+    "output": {"mesh_resolution": 8, "iso_level": 1.5}
+  })");
+  const Status s = ValidateScene(scene, SceneLimits{});
+  ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
+  const std::string& m = s.message();
+  for (const char* expected : {
+           "domain.resolution: 4 is below the minimum 8",
+           "domain.boundary_cells: 40 is outside [1, 16]",
+           "domain.walls.friction: -1 is outside [0, 10]",
+           "time.frame_duration: 0 is outside (0, 10]",
+           "time.fixed.dt: 1 is outside (0, 0.0083",
+           "materials[0].elastic.poisson_ratio: 0.5 is outside [0, 0.5)",
+           "materials[1].name: \"goo\" is defined twice",
+           "objects[0].box.size.y: -1 must be > 0",
+           "objects[1].name: \"a\" is used by an earlier object",
+           "objects[2].name: \"bad name!\" must be 1 to 64 of",
+           "objects[2].material: unknown material \"snowy\"",
+           "objects[3]: needs a shape: one of mesh, box, sphere, cylinder",
+           "objects[4].sampling.mode: VERTICES needs a mesh shape",
+           "objects[4].sampling.jitter: 1 is outside [0, 1)",
+           "objects[5].mesh.format: is required with data",
+           "objects[6].transform: give scale or scale_xyz, not both",
+           "objects[6].material_overrides: model differs from material \"elastic\"",
+           "output.mesh_resolution: 8 is outside [16, 1024]",
+           "output.iso_level: 1.5 is outside (0, 1)",
+       })
+    EXPECT_THAT(m, HasSubstr(expected));
+  EXPECT_THAT(m, Not(HasSubstr("objects[0].name")));
+  EXPECT_THAT(m, Not(HasSubstr("materials[1].fluid")));
+}
+
+TEST(SceneValidationTest, LimitsAreResourceExhaustedAndNameTheLimit) {
+  v1::Scene scene = Parse(kValid);
+  scene.mutable_domain()->set_resolution(4096);
+  scene.mutable_time()->set_frames(200000);
+  const Status s = ValidateScene(scene, SceneLimits{});
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(s.message(), HasSubstr("domain.resolution: 4096 is above the limit 1024"));
+  EXPECT_THAT(s.message(), HasSubstr("time.frames: 200000 is above the limit 100000"));
+  SceneLimits small;
+  small.max_mesh_bytes = 3;
+  scene = Parse(kValid);
+  scene.mutable_objects(0)->mutable_mesh()->set_data("four");
+  scene.mutable_objects(0)->mutable_mesh()->set_format("obj");
+  EXPECT_THAT(ValidateScene(scene, small).message(),
+              HasSubstr("4 bytes of embedded meshes is above the limit 3"));
+}
+
+TEST(SceneValidationTest, SceneNeedsAnObject) {
+  const Status s = ValidateScene(v1::Scene(), SceneLimits{});
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("objects: a scene needs at least one object"));
+}
+
+TEST(SceneValidationTest, SceneMaterialsReplaceSeedOnesByName) {
+  const v1::Scene scene = Parse(R"({"materials": [{"name": "snow", "snow": {"hardening": 5}}],
+      "objects": [{"name": "a", "material": "snow", "sphere": {"radius": 0.1},
+                   "material_overrides": {"snow": {"theta_c": 0.05}}}]})");
+  EXPECT_TRUE(ValidateScene(scene, SceneLimits{}).ok());
+}
+
+}  // namespace
+}  // namespace mpm
