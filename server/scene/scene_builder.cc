@@ -174,6 +174,12 @@ Status SampleObject(const v1::Object& o, const std::string& field, const SceneBu
     const InsideFn inside = [&](const Vec3d& x) { return local(inverse * (x - place.translation)); };
     if (s.mode() == v1::Sampling::SURFACE)
       return InvalidArgumentError(field + ".sampling.mode: SURFACE needs a mesh shape");
+    const Vec3d cells = (world.sizes() / spacing).array().ceil();
+    if (cells.prod() > double(kMaxLatticeCells))
+      return {StatusCode::kResourceExhausted,
+              field + ": the lattice at spacing " + std::to_string(spacing) + " m has " +
+                  std::to_string(cells.prod()) + " cells, above the limit " +
+                  std::to_string(kMaxLatticeCells)};
     SampleLattice(world, spacing, jitter, seed, inside, points);
   }
   if (points->empty())

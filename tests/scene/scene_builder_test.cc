@@ -230,6 +230,16 @@ TEST(SceneBuilderTest, ParticleLimitIsResourceExhausted) {
   EXPECT_THAT(st.message(), HasSubstr("above the limit 1000"));
 }
 
+TEST(SceneBuilderTest, HugeLatticeIsRefusedBeforeAllocating) {
+  SceneSetup s;
+  const std::string json = R"({"domain": {"extent": {"x": 100, "y": 100, "z": 100}, "resolution": 1024},
+      "objects": [{"name": "o", "material": "fluid", "box": {"size": {"x": 99, "y": 99, "z": 99}},
+                   "transform": {"translation": {"x": 50, "y": 50, "z": 50}}}]})";
+  const Status st = Build(json, &s);
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(st.message(), HasSubstr("objects[0]: the lattice"));
+}
+
 // A float32 port of the seed multiplies the fluid's F up to ~7e8 and feeds 0/0 into its Jp from
 // frame ~45. Here every quantity stays finite for all 300 frames, the fluid keeps F = I, and
 // the three objects end up resting on the floor.
