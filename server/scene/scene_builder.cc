@@ -301,7 +301,9 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
       return {StatusCode::kResourceExhausted,
               field + ": the scene reaches " + std::to_string(total) +
                   " particles, above the limit " + std::to_string(options.limits.max_particles)};
-    const double rho = o.has_density() ? o.density() : nm.density;
+    double rho = nm.density;
+    if (o.material_overrides().has_density()) rho = o.material_overrides().density();
+    if (o.has_density()) rho = o.density();
     const Vec3d lo = Vec3d::Constant(0.5 * dx);
     const Vec3d hi = (m.resolution.cast<double>() - Vec3d::Constant(0.5)) * dx;
     std::size_t outside = 0;
