@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "core/validation.h"
+#include "io/counter_hash.h"
 #include "io/mesh_loader.h"
 #include "io/sampling.h"
 #include "scene/scene_validation.h"
@@ -84,11 +85,9 @@ Placement ToPlacement(const v1::Transform& t) {
   return Placement{r * scale.asDiagonal(), ToVec(t.translation())};
 }
 
+// Each object's sampling seed: a hash of the scene seed and the object's index.
 std::uint64_t ObjectSeed(std::uint64_t scene_seed, int object) {
-  std::uint64_t z = scene_seed + 0x9e3779b97f4a7c15ull * std::uint64_t(object + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+  return CounterHash(scene_seed, std::uint64_t(object));
 }
 
 // Particle positions of one object in world coordinates; `volume` is each particle's V0.
