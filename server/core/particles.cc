@@ -17,20 +17,6 @@ void Particles::Add(const Vec3& position, const Vec3& velocity, Real particle_ma
   id.push_back(static_cast<std::uint32_t>(id.size()));
 }
 
-void Particles::Reserve(std::size_t n) {
-  x.reserve(n);
-  v.reserve(n);
-  c.reserve(n);
-  f.reserve(n);
-  jp.reserve(n);
-  j.reserve(n);
-  mass.reserve(n);
-  vol0.reserve(n);
-  material.reserve(n);
-  object.reserve(n);
-  id.reserve(n);
-}
-
 namespace {
 template <typename T>
 void Gather(const std::vector<std::uint32_t>& order, std::vector<T>* a, std::vector<T>* scratch) {

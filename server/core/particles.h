@@ -32,9 +32,6 @@ struct Particles {
   void Add(const Vec3& position, const Vec3& velocity, Real particle_mass, Real volume,
            std::uint16_t material_id, std::uint16_t object_id);
 
-  // Reserves room for n particles in every array.
-  void Reserve(std::size_t n);
-
   // Reorders every array so that entry i becomes the former entry order[i]. `scratch` holds
   // buffers reused between calls (pass the same object each time).
   void Permute(const std::vector<std::uint32_t>& order, Particles* scratch);

@@ -13,6 +13,8 @@
 
 #include "core/diagnostics.h"
 #include "core/solver.h"
+#include "io/mesh_loader.h"
+#include "io/tri_mesh.h"
 #include "scene/scene_json.h"
 
 namespace mpm {
@@ -143,14 +145,25 @@ TEST(SceneBuilderTest, SeedSceneLoadsOneParticlePerVertexAsTheSeed) {
   EXPECT_NEAR(stats[0].hi.y(), 0.2 + 1.5 * 0.187321, 1e-5);
 }
 
-TEST(SceneBuilderTest, SeedVolumeFillsTheClosedMeshes) {
+TEST(SceneBuilderTest, SeedVolumeFillsEachMeshToItsVolume) {
   REQUIRE_SEED_MESHES();
   SceneSetup s;
   const Status st = BuildFile("seed-volume.json", &s);
   ASSERT_TRUE(st.ok()) << st.ToString();
-  const auto stats = ComputeObjectStats(s.state, 3);
-  for (const auto& o : stats) EXPECT_GT(o.particles, 1000u);
   EXPECT_NEAR(s.state.particles.vol0[0], std::pow(1.0 / 256, 3), 1e-12);  // 8 per cell
+  // Each object's particle volume is its mesh's enclosed volume times scale^3, within 3%.
+  const std::pair<const char*, double> meshes[] = {{"bunny.obj", 1.5}, {"spot.obj", 0.1},
+                                                   {"armadillo.obj", 0.2}};
+  std::vector<double> filled(3, 0);
+  for (std::size_t p = 0; p < s.state.particles.size(); ++p)
+    filled[s.state.particles.object[p]] += s.state.particles.vol0[p];
+  for (int o = 0; o < 3; ++o) {
+    TriMesh mesh;
+    std::vector<std::string> warnings;
+    ASSERT_TRUE(LoadMeshFile(MeshDir() + "/" + meshes[o].first, {}, &mesh, &warnings).ok());
+    const double expected = std::abs(CheckMesh(mesh).signed_volume) * std::pow(meshes[o].second, 3);
+    EXPECT_NEAR(filled[o], expected, 0.03 * expected) << meshes[o].first;
+  }
 }
 
 TEST(SceneBuilderTest, EmbeddedMeshBytesGiveTheSameParticlesAsThePath) {
