@@ -1,0 +1,9 @@
+# mpm_surface: particle density splat + marching cubes -> SurfaceMesh. Depends on mpm_core only.
+add_library(mpm_surface
+  density_field.cc
+  marching_cubes.cc
+  mc_tables.cc
+  mesher.cc
+  taubin.cc
+)
+target_link_libraries(mpm_surface PUBLIC mpm_core PRIVATE mpm_options)

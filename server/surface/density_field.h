@@ -1,0 +1,104 @@
+// Particle density on a sparse grid, by splatting with the quadratic B-spline (seed section 3.1):
+//   rho_i = sum_p w_ip,  w_ip = N(x_p / h - i) = prod_a N_a,
+// N the quadratic B-spline of bspline_weights.h (support 3 nodes per axis). Node i (a 3-vector
+// of integers) sits at i * h. rho is dimensionless: about (h / spacing)^3 inside a lattice of
+// particles. Values are float32 whatever mpm::Real is (the meshes are float32).
+//
+// Storage: blocks of kFieldBlockWidth^3 nodes, allocated only where some particle's stencil
+// reaches. Work is proportional to the particles and the blocks they touch; the block index is
+// a dense table over the domain's blocks (4 bytes per 512 nodes) whose used entries are reset
+// each call. Particles are binned by block with a stable parallel counting sort, each block
+// scatters its particles into a (W + 2)^3 buffer of its own, then each grid block sums the
+// (up to) eight buffers overlapping it in a fixed order: the field is bitwise identical for any
+// thread count. All buffers are kept between calls (pass the same object each frame).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/types.h"
+
+namespace mpm {
+
+inline constexpr int kFieldBlockBits = 3;
+inline constexpr int kFieldBlockWidth = 1 << kFieldBlockBits;  // nodes per block edge (W)
+inline constexpr int kFieldBlockNodes = kFieldBlockWidth * kFieldBlockWidth * kFieldBlockWidth;
+
+// Index of node (i, j, k), each in [0, W), inside a block; z runs fastest.
+inline constexpr int FieldNodeInBlock(int i, int j, int k) {
+  return (i * kFieldBlockWidth + j) * kFieldBlockWidth + k;
+}
+
+class DensityField {
+ public:
+  // Internal node coordinates are world node coordinates plus kNodeShift (one block), so that
+  // the stencils of particles on the domain's faces (which reach node -1) and the cells around
+  // them have non-negative block coordinates.
+  static constexpr int kNodeShift = kFieldBlockWidth;
+
+  // Grid over the domain [0, extent] (m, every component > 0) with `resolution` cells along
+  // the longest axis: h = max(extent) / resolution.
+  void Configure(const Vec3& extent, int resolution);
+
+  // rho from the particles at positions[indices[i]] for every i, or from all positions when
+  // `indices` is empty. Positions are clamped into [0, extent] per axis; non-finite ones are
+  // skipped. Summation order is fixed (particle order within a block), independent of threads.
+  void Splat(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {});
+
+  Real cell_size() const { return h_; }      // h (m)
+  const Vec3& extent() const { return extent_; }
+  const Vec3i& table_blocks() const { return blocks_; }  // block table size per axis
+
+  // Allocated blocks, in a deterministic order (the particle blocks by coordinate, then the
+  // neighbours their stencils reach). Block coordinates are internal (node >> kFieldBlockBits).
+  int num_blocks() const { return static_cast<int>(coords_.size()); }
+  const Vec3i& block_coord(int slot) const { return coords_[slot]; }
+  // kFieldBlockNodes values of block `slot`, FieldNodeInBlock order.
+  const float* block_values(int slot) const { return values_.data() + std::size_t(slot) * kFieldBlockNodes; }
+  float block_max(int slot) const { return block_max_[slot]; }
+  // Slot of the block at internal block coordinate `block`, or -1 (not allocated or outside
+  // the table: rho = 0 there).
+  int FindBlock(const Vec3i& block) const {
+    for (int a = 0; a < 3; ++a)
+      if (block(a) < 0 || block(a) >= blocks_(a)) return -1;
+    return slot_of_key_[Key(block)];
+  }
+  // rho at world node `node` (0 where no block is allocated). For tests and tools.
+  float NodeValue(const Vec3i& node) const;
+  // Index of internal block coordinate b (inside table_blocks()) in a dense block table.
+  std::int64_t Key(const Vec3i& b) const {
+    return (std::int64_t(b(0)) * blocks_(1) + b(1)) * blocks_(2) + b(2);
+  }
+
+ private:
+  using Float3 = std::array<float, 3>;
+  // Internal grid coordinate (x / h + kNodeShift) of a clamped position, in float so that
+  // binning and splatting see the same stencil base.
+  Float3 GridCoord(const Vec3& x) const;
+  std::uint32_t KeyOf(const Float3& g) const;
+
+  Vec3 extent_ = Vec3::Zero();
+  int resolution_ = 0;
+  Real h_ = 0, inv_h_ = 0;
+  Vec3 max_grid_ = Vec3::Zero();  // extent / h per axis
+  Vec3i blocks_{0, 0, 0};
+
+  std::vector<std::int32_t> slot_of_key_;  // dense block table: slot or -1
+  std::vector<Vec3i> coords_;              // per slot
+  std::vector<std::array<std::int32_t, 8>> sources_;  // per slot: particle block at coord - (a,b,c)
+  std::vector<float> values_;              // kFieldBlockNodes per slot
+  std::vector<float> block_max_;           // per slot
+
+  // Binning scratch.
+  std::vector<std::uint32_t> keys_;        // per input particle: block key, then slot
+  std::vector<std::vector<std::uint32_t>> new_keys_;  // per thread: keys first seen
+  std::vector<std::uint32_t> counts_;      // threads x particle blocks
+  std::vector<std::uint32_t> begin_;       // particle block ranges in sorted_ (P + 1)
+  std::vector<Float3> sorted_;             // grid coordinates sorted by particle block
+  std::vector<std::uint8_t> reach_;        // per particle block: +x, +y, +z neighbours reached
+  std::vector<float> scatter_;             // (W + 2)^3 per particle block
+};
+
+}  // namespace mpm
