@@ -1,3 +1,6 @@
 add_subdirectory(core)
+add_subdirectory(surface)
 add_subdirectory(scene)
 add_subdirectory(io)
+add_subdirectory(session)
+add_subdirectory(service)

@@ -12,9 +12,12 @@ Status ParseSceneJson(const std::string& json, const std::string& source, v1::Sc
   options.ignore_unknown_fields = false;
   scene->Clear();
   const auto status = google::protobuf::util::JsonStringToMessage(json, scene, options);
-  if (!status.ok())
-    return InvalidArgumentError(source + ": not a valid mpm.v1.Scene: " +
-                                std::string(status.message()));
+  if (!status.ok()) {
+    // protobuf's message may end in a caret diagram on extra lines: keep the first line.
+    std::string message(status.message());
+    message = message.substr(0, message.find('\n'));
+    return InvalidArgumentError(source + ": not a valid mpm.v1.Scene: " + message);
+  }
   return Status::Ok();
 }
 

@@ -1,3 +1,12 @@
 add_executable(mpm_bench mpm_bench.cc)
 target_link_libraries(mpm_bench PRIVATE mpm_scene mpm_core mpm_options)
 target_compile_definitions(mpm_bench PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+
+add_executable(surface_bench surface_bench.cc)
+target_link_libraries(surface_bench PRIVATE mpm_surface mpm_scene mpm_core mpm_options)
+target_compile_definitions(surface_bench PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+if(TARGET mpm_service)
+  add_executable(service_bench service_bench.cc)
+  target_link_libraries(service_bench PRIVATE mpm_service mpm_grpc mpm_options)
+  target_compile_definitions(service_bench PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+endif()

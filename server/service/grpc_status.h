@@ -1,0 +1,12 @@
+// The one place where our Status becomes grpc::Status (codes are numerically the same).
+#pragma once
+
+#include <grpcpp/support/status.h>
+
+#include "core/status.h"
+
+namespace mpm {
+
+grpc::Status ToGrpcStatus(const Status& status);
+
+}  // namespace mpm

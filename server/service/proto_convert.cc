@@ -1,0 +1,118 @@
+#include "service/proto_convert.h"
+
+#include <google/protobuf/util/time_util.h>
+
+namespace mpm {
+namespace {
+
+void SetTime(Clock::time_point t, google::protobuf::Timestamp* out) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  *out = google::protobuf::util::TimeUtil::NanosecondsToTimestamp(ns);
+}
+
+void SetVec3(const Eigen::Vector3d& v, v1::Vec3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+}  // namespace
+
+v1::SessionState ToProto(SessionState state) { return static_cast<v1::SessionState>(state); }
+
+bool FromProto(v1::SessionState state, SessionState* out) {
+  if (state < v1::QUEUED || state > v1::CANCELLED) return false;
+  *out = static_cast<SessionState>(state);
+  return true;
+}
+
+void ToProto(const SessionInfo& info, v1::Session* out) {
+  out->Clear();
+  out->set_id(info.id);
+  out->set_state(ToProto(info.state));
+  out->set_owner(info.owner);
+  for (const auto& [k, v] : info.labels) (*out->mutable_labels())[k] = v;
+  out->set_scene_name(info.scene_name);
+  v1::Progress* p = out->mutable_progress();
+  p->set_frames_done(info.progress.frames_done);
+  p->set_frames_total(info.progress.frames_total);
+  p->set_sim_time(info.progress.sim_time);
+  p->set_substeps(info.progress.substeps);
+  p->set_substeps_per_second(info.progress.substeps_per_second);
+  p->set_eta_seconds(info.progress.eta_seconds);
+  out->set_error(info.error);
+  SetTime(info.create_time, out->mutable_create_time());
+  if (info.start_time != Clock::time_point{}) SetTime(info.start_time, out->mutable_start_time());
+  if (info.end_time != Clock::time_point{}) SetTime(info.end_time, out->mutable_end_time());
+  out->set_particle_count(info.particle_count);
+  for (const SessionObject& o : info.objects) {
+    v1::ObjectInfo* obj = out->add_objects();
+    obj->set_name(o.name);
+    obj->set_material(o.material);
+    obj->set_material_model(o.material_model);
+    obj->set_particles(o.particles);
+  }
+  out->set_oldest_frame(info.oldest_frame);
+  out->set_newest_frame(info.newest_frame);
+  SetVec3(info.domain_extent, out->mutable_domain_extent());
+  out->set_frame_duration(info.frame_duration);
+  out->set_meshing(info.meshing);
+  if (info.velocity) out->add_attributes(v1::Output::VELOCITY);
+  if (info.material) out->add_attributes(v1::Output::MATERIAL);
+  if (info.object) out->add_attributes(v1::Output::OBJECT);
+}
+
+Status FromProto(const v1::FrameContent& content, bool content_set, FrameContentSpec* spec) {
+  *spec = FrameContentSpec{};
+  if (!content_set) return Status::Ok();
+  spec->particles = content.particles();
+  spec->meshes = content.meshes();
+  for (int i = 0; i < content.attributes_size(); ++i) {
+    switch (content.attributes(i)) {
+      case v1::Output::VELOCITY: spec->velocity = true; break;
+      case v1::Output::MATERIAL: spec->material = true; break;
+      case v1::Output::OBJECT: spec->object = true; break;
+      default:
+        return InvalidArgumentError("content.attributes[" + std::to_string(i) +
+                                    "]: unknown attribute " + std::to_string(content.attributes(i)));
+    }
+  }
+  switch (content.position_encoding()) {
+    case v1::POSITION_ENCODING_UNSPECIFIED:
+    case v1::FLOAT32: spec->encoding = PositionEncoding::kFloat32; break;
+    case v1::UINT16: spec->encoding = PositionEncoding::kUint16; break;
+    default:
+      return InvalidArgumentError("content.position_encoding: unknown encoding " +
+                                  std::to_string(content.position_encoding()));
+  }
+  if (!spec->particles && !spec->meshes)
+    return InvalidArgumentError("content: asks for neither particles nor meshes");
+  return Status::Ok();
+}
+
+void ToProto(const EncodedFrame& frame, const SessionInfo& info, v1::FrameHeader* header) {
+  header->Clear();
+  header->set_index(frame.index);
+  header->set_time(frame.time);
+  header->set_particle_count(frame.particle_count);
+  header->set_position_encoding(frame.encoding == PositionEncoding::kUint16 ? v1::UINT16 : v1::FLOAT32);
+  if (frame.encoding == PositionEncoding::kUint16)
+    SetVec3(frame.quantization_scale, header->mutable_quantization_scale());
+  for (const SectionLayout& s : frame.sections) {
+    v1::Section* out = header->add_sections();
+    out->set_kind(static_cast<v1::Section::Kind>(s.kind));
+    out->set_dtype(static_cast<v1::Section::DType>(s.dtype));
+    out->set_offset(s.offset);
+    out->set_length(s.length);
+    out->set_count(s.count);
+    out->set_components(s.components);
+    out->set_object(s.object);
+  }
+  header->set_total_bytes(frame.total_bytes);
+  for (const SessionObject& o : info.objects) {
+    header->add_object_names(o.name);
+    header->add_object_materials(o.material);
+  }
+}
+
+}  // namespace mpm

@@ -1,0 +1,383 @@
+#include "service/simulation_service.h"
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <memory>
+
+#include "io/checksum.h"
+#include "scene/scene_builder.h"
+#include "service/grpc_status.h"
+#include "service/proto_convert.h"
+#include "session/log.h"
+
+namespace mpm {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+constexpr auto kPollInterval = std::chrono::milliseconds(250);  // cancellation / drain checks
+
+const Status kDraining{StatusCode::kUnavailable, "daemon shutting down"};
+
+// Runs `body` as the handler of `method`: authenticates, converts exceptions to INTERNAL,
+// logs failures with the session id, maps the Status.
+grpc::Status Handle(const char* method, const std::string& session_id, const TokenAuth& auth,
+                    const grpc::ServerContext& context, std::atomic<int>* active_calls,
+                    const std::function<Status(const std::string& owner)>& body) {
+  struct Count {
+    std::atomic<int>* n;
+    ~Count() { --*n; }
+  } count{active_calls};
+  ++*active_calls;
+  Status status;
+  std::string owner;
+  try {
+    status = auth.Authenticate(context, &owner);
+    if (status.ok()) status = body(owner);
+  } catch (const std::exception& e) {
+    status = InternalError(std::string("unexpected error: ") + e.what());
+  } catch (...) {
+    status = InternalError("unexpected error");
+  }
+  if (!status.ok()) {
+    const LogLevel level = status.code() == StatusCode::kInternal ? LogLevel::kError : LogLevel::kWarning;
+    Log(level, std::string(method) + (session_id.empty() ? "" : " session " + session_id) +
+                   (owner.empty() ? "" : " client " + owner) + " failed: " + status.ToString());
+  }
+  return ToGrpcStatus(status);
+}
+
+Status CheckLabels(const google::protobuf::Map<std::string, std::string>& labels, const char* field) {
+  constexpr std::size_t kMaxLabels = 64;
+  if (labels.size() > kMaxLabels)
+    return InvalidArgumentError(std::string(field) + ": more than 64 labels");
+  for (const auto& [k, v] : labels) {
+    if (k.empty() || k.size() > 63)
+      return InvalidArgumentError(std::string(field) + ": key \"" + k + "\" must be 1 to 63 bytes");
+    if (v.size() > 255)
+      return InvalidArgumentError(std::string(field) + "[\"" + k + "\"]: value longer than 255 bytes");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status SimulationService::CheckMeshPaths(const v1::Scene& scene) const {
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    const v1::Object& o = scene.objects(i);
+    if (!o.has_mesh() || o.mesh().path().empty()) continue;
+    const std::string field = "objects[" + std::to_string(i) + "].mesh.path";
+    const std::filesystem::path p(o.mesh().path());
+    if (options_.mesh_path.empty())
+      return InvalidArgumentError(field + ": this daemon reads no mesh files (it was started "
+                                          "without --mesh-path); embed the mesh as mesh.data "
+                                          "(mpmctl submit and the Python client do)");
+    if (p.is_absolute())
+      return InvalidArgumentError(field + ": \"" + p.string() + "\" is absolute; the daemon only "
+                                          "reads paths relative to its --mesh-path folders");
+    for (const auto& part : p)
+      if (part == "..")
+        return InvalidArgumentError(field + ": \"" + p.string() + "\" leaves the mesh folders (..)");
+  }
+  return Status::Ok();
+}
+
+Status SimulationService::BuildSetup(const v1::Scene& scene, SceneSetup* setup,
+                                     std::vector<std::string>* warnings) const {
+  SceneBuildOptions build;
+  build.limits = options_.scene;
+  if (!options_.mesh_path.empty()) {
+    build.scene_dir = options_.mesh_path.front();
+    build.mesh_path.assign(options_.mesh_path.begin() + 1, options_.mesh_path.end());
+  }
+  if (Status s = BuildScene(scene, build, setup, warnings); !s.ok()) {
+    // A mesh file that is not there is a bad scene: NOT_FOUND means "unknown session" here.
+    if (s.code() == StatusCode::kNotFound) return InvalidArgumentError(s.message());
+    return s;
+  }
+  return Status::Ok();
+}
+
+Status SimulationService::Rebuild(const std::string& request_bytes, SceneSetup* setup) const {
+  v1::CreateSessionRequest request;
+  if (!request.ParseFromString(request_bytes))
+    return InvalidArgumentError("request.bin: not a CreateSessionRequest");
+  std::vector<std::string> warnings;
+  return BuildSetup(request.scene(), setup, &warnings);
+}
+
+Status SimulationService::Create(const std::string& owner, const v1::CreateSessionRequest& request,
+                                 v1::Session* out) {
+  if (draining_) return kDraining;
+  if (!request.has_scene()) return InvalidArgumentError("scene: required");
+  if (request.ByteSizeLong() > options_.max_scene_bytes)
+    return {StatusCode::kResourceExhausted,
+            "scene: " + std::to_string(request.ByteSizeLong()) + " bytes, more than the daemon's " +
+                std::to_string(options_.max_scene_bytes) + " (--max-scene-bytes)"};
+  if (Status s = CheckLabels(request.labels(), "labels"); !s.ok()) return s;
+  if (Status s = CheckMeshPaths(request.scene()); !s.ok()) return s;
+  if (Status s = sessions_->CheckQuota(owner); !s.ok()) return s;
+
+  SceneSetup setup;
+  std::vector<std::string> warnings;
+  if (Status s = BuildSetup(request.scene(), &setup, &warnings); !s.ok()) return s;
+  std::map<std::string, std::string> labels(request.labels().begin(), request.labels().end());
+  SessionInfo info;
+  if (Status s = sessions_->Create(owner, labels, request.scene().name(), std::move(setup),
+                                   request.start_paused(), &info, request.SerializeAsString());
+      !s.ok())
+    return s;
+  for (const std::string& w : warnings) Log(LogLevel::kInfo, "session " + info.id + ": warning: " + w);
+  ToProto(info, out);
+  return Status::Ok();
+}
+
+grpc::Status SimulationService::CreateSession(grpc::ServerContext* context,
+                                              const v1::CreateSessionRequest* request,
+                                              v1::Session* response) {
+  return Handle("CreateSession", "", *auth_, *context, &active_calls_,
+                [&](const std::string& owner) { return Create(owner, *request, response); });
+}
+
+grpc::Status SimulationService::GetSession(grpc::ServerContext* context,
+                                           const v1::GetSessionRequest* request,
+                                           v1::Session* response) {
+  return Handle("GetSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    SessionInfo info;
+    Status s = sessions_->Get(owner, request->session_id(), &info);
+    if (s.ok()) ToProto(info, response);
+    return s;
+  });
+}
+
+grpc::Status SimulationService::ListSessions(grpc::ServerContext* context,
+                                             const v1::ListSessionsRequest* request,
+                                             v1::ListSessionsResponse* response) {
+  return Handle("ListSessions", "", *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    if (request->page_size() < 0 || request->page_size() > 1000)
+      return InvalidArgumentError("page_size: must be in [0, 1000] (0 = 50)");
+    const int page_size = request->page_size() == 0 ? 50 : request->page_size();
+    std::vector<SessionState> states;
+    for (int i = 0; i < request->states_size(); ++i) {
+      SessionState st;
+      if (!FromProto(request->states(i), &st))
+        return InvalidArgumentError("states[" + std::to_string(i) + "]: not a session state");
+      states.push_back(st);
+    }
+    std::uint64_t before = UINT64_MAX;  // page token: the sequence of the last session sent
+    if (!request->page_token().empty()) {
+      // Digits only: std::stoull alone also takes " 3" and "-1" (as 2^64 - 1).
+      const std::string& token = request->page_token();
+      const bool digits = token.size() <= 19 &&
+                          std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!digits) return InvalidArgumentError("page_token: not a token from a previous ListSessions");
+      before = std::stoull(token);
+    }
+    int sent = 0;
+    for (const SessionInfo& info : sessions_->List(owner)) {
+      if (info.sequence >= before) continue;
+      if (!states.empty() && std::find(states.begin(), states.end(), info.state) == states.end()) continue;
+      bool labels_match = true;
+      for (const auto& [k, v] : request->labels()) {
+        auto it = info.labels.find(k);
+        labels_match = labels_match && it != info.labels.end() && it->second == v;
+      }
+      if (!labels_match) continue;
+      if (sent == page_size) {
+        response->set_next_page_token(std::to_string(before));
+        break;
+      }
+      ToProto(info, response->add_sessions());
+      before = info.sequence;
+      ++sent;
+    }
+    return Status::Ok();
+  });
+}
+
+grpc::Status SimulationService::PauseSession(grpc::ServerContext* context,
+                                             const v1::SessionRequest* request, v1::Session* response) {
+  return Handle("PauseSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    SessionInfo info;
+    Status s = sessions_->Pause(owner, request->session_id(), &info);
+    if (s.ok()) ToProto(info, response);
+    return s;
+  });
+}
+
+grpc::Status SimulationService::ResumeSession(grpc::ServerContext* context,
+                                              const v1::SessionRequest* request, v1::Session* response) {
+  return Handle("ResumeSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    SessionInfo info;
+    Status s = sessions_->Resume(owner, request->session_id(), &info);
+    if (s.ok()) ToProto(info, response);
+    return s;
+  });
+}
+
+grpc::Status SimulationService::CancelSession(grpc::ServerContext* context,
+                                              const v1::SessionRequest* request, v1::Session* response) {
+  return Handle("CancelSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    SessionInfo info;
+    Status s = sessions_->Cancel(owner, request->session_id(), &info);
+    if (s.ok()) ToProto(info, response);
+    return s;
+  });
+}
+
+grpc::Status SimulationService::DeleteSession(grpc::ServerContext* context,
+                                              const v1::SessionRequest* request,
+                                              v1::DeleteSessionResponse* response) {
+  return Handle("DeleteSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    Status s = sessions_->Delete(owner, request->session_id());
+    if (s.ok()) response->set_session_id(request->session_id());
+    return s;
+  });
+}
+
+Status SimulationService::Watch(grpc::ServerContext* context, const std::string& owner,
+                                const std::string& id, grpc::ServerWriter<v1::SessionEvent>* writer) {
+  SessionInfo info;
+  if (Status s = sessions_->Get(owner, id, &info); !s.ok()) return s;
+  v1::SessionEvent event;
+  const auto send = [&](v1::SessionEvent::Kind kind) {
+    event.set_kind(kind);
+    ToProto(info, event.mutable_session());
+    const auto now = std::chrono::system_clock::now().time_since_epoch();
+    event.mutable_time()->set_seconds(std::chrono::duration_cast<std::chrono::seconds>(now).count());
+    event.mutable_time()->set_nanos(static_cast<int>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(now).count() % 1000000000));
+    return writer->Write(event);
+  };
+  if (!send(v1::SessionEvent::SNAPSHOT)) return CancelledError("client went away");
+  while (!IsFinished(info.state)) {
+    if (context->IsCancelled()) return CancelledError("client went away");
+    if (draining_) return kDraining;
+    SessionInfo next;
+    if (Status s = sessions_->WaitForChange(owner, id, info.version, SteadyClock::now() + kPollInterval, &next);
+        !s.ok())
+      return s;
+    if (next.version == info.version) continue;
+    const bool state_changed = next.state != info.state;
+    info = std::move(next);
+    if (!send(state_changed ? v1::SessionEvent::STATE_CHANGED : v1::SessionEvent::PROGRESS))
+      return CancelledError("client went away");
+  }
+  return Status::Ok();
+}
+
+grpc::Status SimulationService::WatchSession(grpc::ServerContext* context,
+                                             const v1::WatchSessionRequest* request,
+                                             grpc::ServerWriter<v1::SessionEvent>* writer) {
+  return Handle("WatchSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    return Watch(context, owner, request->session_id(), writer);
+  });
+}
+
+Status SimulationService::Stream(grpc::ServerContext* context, const std::string& owner,
+                                 const v1::StreamFramesRequest& request,
+                                 grpc::ServerWriter<v1::FrameChunk>* writer) {
+  const std::string& id = request.session_id();
+  SessionInfo info;
+  if (Status s = sessions_->Get(owner, id, &info); !s.ok()) return s;
+  FrameContentSpec spec;
+  if (Status s = FromProto(request.content(), request.has_content(), &spec); !s.ok()) return s;
+  if (request.from_frame() < 0) return InvalidArgumentError("from_frame: must be >= 0");
+  if (request.stride() < 0) return InvalidArgumentError("stride: must be >= 1 (0 = 1)");
+  const std::int64_t stride = request.stride() == 0 ? 1 : request.stride();
+  const std::int64_t last_frame = info.progress.frames_total - 1;
+  if (request.from_frame() > last_frame)
+    return {StatusCode::kOutOfRange, "from_frame: " + std::to_string(request.from_frame()) +
+                                         " is past the session's last frame " + std::to_string(last_frame)};
+  std::int64_t to = last_frame;
+  if (request.has_to_frame()) {
+    if (request.to_frame() < request.from_frame())
+      return InvalidArgumentError("to_frame: must be >= from_frame");
+    to = std::min(to, request.to_frame());
+  }
+
+  // Each frame goes out straight from the stored frame's arrays, chunk by chunk into one
+  // reused data message (no copy of the whole frame); its CRC-32 combines the checksums the
+  // frame was built with (computed on the way only for quantised positions). The stream holds
+  // that one frame meanwhile, as the FrameStore's budget allows for.
+  EncodedFrame layout;
+  FramePieces pieces;
+  v1::FrameChunk header, data, end;
+  std::string* bytes = data.mutable_data();
+  for (std::int64_t index = request.from_frame(); index <= to; index += stride) {
+    bool ready = false;
+    while (!ready) {
+      if (context->IsCancelled()) return CancelledError("client went away");
+      if (draining_) return kDraining;
+      Status s = sessions_->WaitForFrame(owner, id, index, SteadyClock::now() + kPollInterval, &ready);
+      if (s.code() == StatusCode::kOutOfRange) {
+        // The session ended early. Cancelled by the shutdown: say so (clients retry on
+        // UNAVAILABLE); otherwise an open-ended stream ends normally.
+        if (draining_) return kDraining;
+        if (!request.has_to_frame()) return Status::Ok();
+      }
+      if (!s.ok()) return s;
+    }
+    std::shared_ptr<const Frame> frame;
+    if (Status s = sessions_->GetFrame(owner, id, index, &frame); !s.ok()) return s;
+    if (Status s = PlanFrame(*frame, spec, info.domain_extent, &layout, &pieces); !s.ok()) return s;
+    ToProto(layout, info, header.mutable_header());
+    if (!writer->Write(header)) return CancelledError("client went away");
+    std::uint32_t crc = layout.crc32;  // known unless positions are quantised
+    for (std::uint64_t offset = 0; offset < layout.total_bytes; offset += chunk_bytes_) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_bytes_, layout.total_bytes - offset));
+      bytes->resize(n);  // mostly a no-op (same size as the last chunk): no zero fill
+      CopyFrameBytes(pieces, offset, n, bytes->data());
+      if (!layout.crc32_known) crc = Crc32(crc, *bytes);
+      if (!writer->Write(data)) return CancelledError("client went away");
+    }
+    frame.reset();
+    v1::FrameEnd* e = end.mutable_end();
+    e->set_index(index);
+    e->set_crc32(crc);
+    e->set_total_bytes(layout.total_bytes);
+    if (!writer->Write(end)) return CancelledError("client went away");
+  }
+  return Status::Ok();
+}
+
+grpc::Status SimulationService::StreamFrames(grpc::ServerContext* context,
+                                             const v1::StreamFramesRequest* request,
+                                             grpc::ServerWriter<v1::FrameChunk>* writer) {
+  return Handle("StreamFrames", request->session_id(), *auth_, *context, &active_calls_,
+                [&](const std::string& owner) { return Stream(context, owner, *request, writer); });
+}
+
+grpc::Status SimulationService::GetFrame(grpc::ServerContext* context,
+                                         const v1::GetFrameRequest* request,
+                                         v1::GetFrameResponse* response) {
+  return Handle("GetFrame", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+    SessionInfo info;
+    if (Status s = sessions_->Get(owner, request->session_id(), &info); !s.ok()) return s;
+    FrameContentSpec spec;
+    if (Status s = FromProto(request->content(), request->has_content(), &spec); !s.ok()) return s;
+    std::shared_ptr<const Frame> frame;
+    if (Status s = sessions_->GetFrame(owner, request->session_id(), request->frame(), &frame); !s.ok())
+      return s;
+    EncodedFrame layout;
+    FramePieces pieces;
+    if (Status s = PlanFrame(*frame, spec, info.domain_extent, &layout, &pieces); !s.ok()) return s;
+    constexpr std::size_t kHeaderAllowance = 64 << 10;
+    if (layout.total_bytes + kHeaderAllowance > options_.max_message_bytes)
+      return Status(StatusCode::kResourceExhausted,
+                    "frame " + std::to_string(request->frame()) + " is " +
+                        std::to_string(layout.total_bytes) +
+                        " bytes, too large for one message (--max-message-bytes " +
+                        std::to_string(options_.max_message_bytes) + "); use StreamFrames");
+    ToProto(layout, info, response->mutable_header());
+    std::string* bytes = response->mutable_data();
+    bytes->resize(layout.total_bytes);
+    CopyFrameBytes(pieces, 0, bytes->size(), bytes->data());
+    response->set_crc32(layout.crc32_known ? layout.crc32 : Crc32(0, *bytes));
+    return Status::Ok();
+  });
+}
+
+}  // namespace mpm

@@ -1,0 +1,76 @@
+// mpm.v1.Simulation over the session layer: authentication, request checks, proto mapping,
+// frame streaming in <= 1 MiB chunks. Every handler catches exceptions (INTERNAL) and logs
+// failed calls with the session id.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "mpm/v1/simulation.grpc.pb.h"
+#include "scene/scene_limits.h"
+#include "service/auth.h"
+#include "session/session_manager.h"
+
+namespace mpm {
+
+struct ServiceOptions {
+  SceneLimits scene;                            // per-scene limits (BuildScene)
+  std::size_t max_scene_bytes = 256u << 20;     // serialized CreateSession request
+  std::size_t max_message_bytes = 64u << 20;    // largest GetFrame reply
+  std::size_t chunk_bytes = 1u << 20;           // FrameChunk.data size, at most 1 MiB
+  std::vector<std::string> mesh_path;           // daemon folders for scenes' relative mesh paths
+};
+
+class SimulationService final : public v1::Simulation::Service {
+ public:
+  SimulationService(const ServiceOptions& options, const TokenAuth* auth, SessionManager* sessions)
+      : options_(options),
+        auth_(auth),
+        sessions_(sessions),
+        chunk_bytes_(std::clamp<std::size_t>(options.chunk_bytes, 1, std::size_t(1) << 20)) {}
+
+  // The scene of a session recovered from --data-dir, from the request bytes it was created
+  // with (SessionManager::Recover's RebuildFn).
+  Status Rebuild(const std::string& request_bytes, SceneSetup* setup) const;
+
+  // Makes open streams end with UNAVAILABLE ("daemon shutting down") within ~0.25 s.
+  void StartDraining() { draining_ = true; }
+  // Calls of this service being handled now (the daemon's shutdown waits for them).
+  int active_calls() const { return active_calls_; }
+
+  grpc::Status CreateSession(grpc::ServerContext*, const v1::CreateSessionRequest*, v1::Session*) override;
+  grpc::Status GetSession(grpc::ServerContext*, const v1::GetSessionRequest*, v1::Session*) override;
+  grpc::Status ListSessions(grpc::ServerContext*, const v1::ListSessionsRequest*,
+                            v1::ListSessionsResponse*) override;
+  grpc::Status PauseSession(grpc::ServerContext*, const v1::SessionRequest*, v1::Session*) override;
+  grpc::Status ResumeSession(grpc::ServerContext*, const v1::SessionRequest*, v1::Session*) override;
+  grpc::Status CancelSession(grpc::ServerContext*, const v1::SessionRequest*, v1::Session*) override;
+  grpc::Status DeleteSession(grpc::ServerContext*, const v1::SessionRequest*,
+                             v1::DeleteSessionResponse*) override;
+  grpc::Status WatchSession(grpc::ServerContext*, const v1::WatchSessionRequest*,
+                            grpc::ServerWriter<v1::SessionEvent>*) override;
+  grpc::Status StreamFrames(grpc::ServerContext*, const v1::StreamFramesRequest*,
+                            grpc::ServerWriter<v1::FrameChunk>*) override;
+  grpc::Status GetFrame(grpc::ServerContext*, const v1::GetFrameRequest*, v1::GetFrameResponse*) override;
+
+ private:
+  Status Create(const std::string& owner, const v1::CreateSessionRequest& request, v1::Session* out);
+  Status Watch(grpc::ServerContext* context, const std::string& owner, const std::string& id,
+               grpc::ServerWriter<v1::SessionEvent>* writer);
+  Status Stream(grpc::ServerContext* context, const std::string& owner,
+                const v1::StreamFramesRequest& request, grpc::ServerWriter<v1::FrameChunk>* writer);
+  Status CheckMeshPaths(const v1::Scene& scene) const;
+  Status BuildSetup(const v1::Scene& scene, SceneSetup* setup, std::vector<std::string>* warnings) const;
+
+  const ServiceOptions options_;
+  const TokenAuth* const auth_;
+  SessionManager* const sessions_;
+  const std::size_t chunk_bytes_;  // options.chunk_bytes in [1, 1 MiB] (the protocol's limit)
+  std::atomic<bool> draining_{false};
+  std::atomic<int> active_calls_{0};
+};
+
+}  // namespace mpm

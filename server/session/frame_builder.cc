@@ -1,0 +1,61 @@
+#include "session/frame_builder.h"
+
+#include <algorithm>
+#include <string>
+
+#include "surface/mesher.h"
+
+namespace mpm {
+
+FrameBuilder::FrameBuilder(const SceneSetup& scene)
+    : output_(scene.output), object_count_(static_cast<int>(scene.object_names.size())) {
+  std::vector<std::string> distinct;
+  for (int o = 0; o < object_count_; ++o) {
+    const std::string name = o < static_cast<int>(scene.object_materials.size()) ? scene.object_materials[o] : "";
+    auto it = std::find(distinct.begin(), distinct.end(), name);
+    object_material_.push_back(static_cast<std::uint16_t>(it - distinct.begin()));
+    if (it == distinct.end()) distinct.push_back(name);
+  }
+  if (output_.meshing) {
+    MesherOptions options;
+    options.resolution = output_.mesh_resolution;
+    options.iso_level = output_.iso_level;
+    mesher_ = std::make_unique<Mesher>(scene.model.Extent(), options);
+  }
+}
+
+FrameBuilder::~FrameBuilder() = default;
+
+void FrameBuilder::Build(const State& state, Frame* frame) {
+  const Particles& p = state.particles;
+  const std::size_t n = p.size();
+  frame->index = state.frame;
+  frame->time = state.time;
+  frame->substeps = state.substep;
+  // Row id[i] of the frame is particle i of the (block-sorted) state.
+  frame->positions.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) frame->positions[3 * p.id[i] + a] = static_cast<float>(p.x[i][a]);
+  frame->velocities.clear();
+  if (output_.velocity) {
+    frame->velocities.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a)
+        frame->velocities[3 * p.id[i] + a] = static_cast<float>(p.v[i][a]);
+  }
+  frame->material.clear();
+  if (output_.material) {
+    frame->material.resize(n);
+    for (std::size_t i = 0; i < n; ++i) frame->material[p.id[i]] = object_material_[p.object[i]];
+  }
+  frame->object.clear();
+  if (output_.object) {
+    frame->object.resize(n);
+    for (std::size_t i = 0; i < n; ++i) frame->object[p.id[i]] = p.object[i];
+  }
+  frame->meshes.clear();
+  if (mesher_) mesher_->BuildGroups(p.x, p.object, object_count_, &frame->meshes);
+  frame->ComputeChecksums();
+}
+
+}  // namespace mpm

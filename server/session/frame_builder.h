@@ -1,0 +1,38 @@
+// State -> Frame: copies particle data into the scene's original particle order and, when the
+// scene asks for it, builds one surface mesh per object. MATERIAL ids index the scene's
+// distinct material names in order of first use by the objects. Keeps the mesher (and its buffers)
+// across frames.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/model.h"
+#include "core/state.h"
+#include "scene/scene_setup.h"
+#include "session/frame.h"
+
+namespace mpm {
+
+class Mesher;
+
+class FrameBuilder {
+ public:
+  // Keeps what it needs of `scene` (model extent, output settings, objects' materials).
+  explicit FrameBuilder(const SceneSetup& scene);
+  ~FrameBuilder();
+
+  // Builds frame number state.frame at state.time into `frame`.
+  void Build(const State& state, Frame* frame);
+
+ private:
+  OutputSettings output_;
+  int object_count_;
+  // Per object: the index of its material among the scene's distinct material names in
+  // object order (the MATERIAL attribute; the export manifest's `materials`).
+  std::vector<std::uint16_t> object_material_;
+  std::unique_ptr<Mesher> mesher_;  // null without meshing
+};
+
+}  // namespace mpm
