@@ -1,5 +1,8 @@
-# mpmctl: the command-line client.
+# mpmctl: the command-line client (daemon commands over gRPC, plus `run` with the embedded engine).
 find_package(CLI11 REQUIRED)
-add_executable(mpmctl main.cc run_command.cc)
-target_include_directories(mpmctl PRIVATE ${PROJECT_SOURCE_DIR}/client)
-target_link_libraries(mpmctl PRIVATE mpm_scene mpm_core CLI11::CLI11 mpm_options)
+add_library(mpmctl_lib connection.cc frame_decode.cc frame_export.cc frames_command.cc output.cc
+            run_command.cc scene_embed.cc session_commands.cc)
+target_include_directories(mpmctl_lib PUBLIC ${PROJECT_SOURCE_DIR}/client)
+target_link_libraries(mpmctl_lib PUBLIC mpm_session mpm_grpc mpm_scene mpm_io mpm_core CLI11::CLI11 PRIVATE mpm_options)
+add_executable(mpmctl main.cc)
+target_link_libraries(mpmctl PRIVATE mpmctl_lib mpm_options)

@@ -7,25 +7,60 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli/connection.h"
+#include "cli/frame_export.h"
 #include "core/diagnostics.h"
 #include "core/solver.h"
 #include "scene/scene_builder.h"
 #include "scene/scene_json.h"
+#include "session/frame_builder.h"
 
 namespace mpm::cli {
+namespace {
+
+// stats.csv: one row per frame per object.
+class StatsWriter {
+ public:
+  bool Open(const std::string& path) {
+    out_.open(path);
+    out_ << "frame,time_s,substeps,wall_ms,object,particles,centroid_x,centroid_y,centroid_z,"
+            "min_y,max_y,max_speed,kinetic_energy,mean_j\n";
+    return static_cast<bool>(out_);
+  }
+  void Write(const SceneSetup& scene, std::int64_t substeps, double ms) {
+    const auto stats = ComputeObjectStats(scene.state, scene.object_names.size());
+    for (std::size_t i = 0; i < stats.size(); ++i) {
+      const ObjectStats& s = stats[i];
+      char row[512];
+      std::snprintf(row, sizeof(row), "%lld,%.6f,%lld,%.2f,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6g,%.6f\n",
+                    static_cast<long long>(scene.state.frame), scene.state.time,
+                    static_cast<long long>(substeps), ms, scene.object_names[i].c_str(), s.particles,
+                    s.centroid(0), s.centroid(1), s.centroid(2), s.lo(1), s.hi(1), s.max_speed,
+                    s.kinetic_energy, s.mean_j);
+      out_ << row;
+    }
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace
 
 CLI::App* AddRunCommand(CLI::App* app, RunOptions* o) {
-  CLI::App* run = app->add_subcommand("run", "Run a scene file locally with the embedded engine");
+  CLI::App* run = app->add_subcommand("run", "Run a scene locally with the embedded engine (no daemon)");
   run->add_option("scene", o->scene_file, "Scene file (JSON, mpm.v1.Scene)")->required();
-  run->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
+  run->add_option("--out", o->out_dir, "Output folder")->capture_default_str();
   run->add_option("--frames", o->frames, "Frames to run (0: the scene's time.frames)")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--mesh-path", o->mesh_path,
                   "Folder searched for relative mesh paths after the scene's own (repeatable; "
                   "then $MPM_MESH_PATH, then ../shared/meshes)");
-  run->add_option("--threads", o->threads, "Worker threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_flag("--quiet", o->quiet, "No per-frame lines on stdout");
+  run->add_option("--threads", o->threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--format", o->format, "Mesh file format")
+      ->capture_default_str()->check(CLI::IsMember({"obj", "ply", "glb"}));
+  run->add_flag("--stats", o->stats, "Also write stats.csv (per-frame statistics per object)");
   return run;
 }
 
@@ -33,7 +68,7 @@ int RunLocal(const RunOptions& o) {
   v1::Scene spec;
   if (Status s = LoadSceneFile(o.scene_file, &spec); !s.ok()) {
     std::fprintf(stderr, "mpmctl run: %s\n", s.message().c_str());
-    return 1;
+    return kExitUsage;
   }
   SceneBuildOptions build;
   build.scene_dir = std::filesystem::path(o.scene_file).parent_path().string();
@@ -44,63 +79,67 @@ int RunLocal(const RunOptions& o) {
   for (const auto& w : warnings) std::fprintf(stderr, "mpmctl run: warning: %s\n", w.c_str());
   if (!built.ok()) {
     std::fprintf(stderr, "mpmctl run: %s: %s\n", o.scene_file.c_str(), built.message().c_str());
-    return 1;
+    return kExitUsage;
   }
   const std::int64_t frames = o.frames > 0 ? o.frames : scene.frames;
   if (o.threads > 0) omp_set_num_threads(o.threads);
 
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  const std::string csv_path = o.out_dir + "/stats.csv";
-  std::ofstream csv(csv_path);
-  if (ec || !csv) {
-    std::fprintf(stderr, "mpmctl run: cannot write %s\n", csv_path.c_str());
-    return 1;
+  ExportSettings settings;
+  settings.dir = o.out_dir;
+  settings.particles = true;
+  settings.meshes = scene.output.meshing;
+  (void)ParseMeshFormat(o.format, &settings.mesh_format);
+  FrameExporter exporter;
+  const ExportManifest base = ManifestBase(spec.name(), scene.model.frame_dt, frames + 1, DescribeObjects(scene));
+  if (Status s = exporter.Open(settings, base); !s.ok()) {
+    std::fprintf(stderr, "mpmctl run: %s\n", s.message().c_str());
+    return kExitUsage;
   }
-  csv << "frame,time_s,substeps,wall_ms,object,particles,centroid_x,centroid_y,centroid_z,"
-         "min_y,max_y,max_speed,kinetic_energy,mean_j\n";
-  std::printf("%s: %zu particles, %lld frames of %.4g s -> %s\n", o.scene_file.c_str(),
-              scene.state.particles.size(), static_cast<long long>(frames), scene.model.frame_dt,
-              csv_path.c_str());
+  StatsWriter stats;
+  if (o.stats && !stats.Open(o.out_dir + "/stats.csv")) {
+    std::fprintf(stderr, "mpmctl run: cannot write %s/stats.csv\n", o.out_dir.c_str());
+    return kExitUsage;
+  }
+  if (!o.quiet)
+    std::printf("%s: %zu particles, %lld frames of %.4g s -> %s\n", o.scene_file.c_str(),
+                scene.state.particles.size(), static_cast<long long>(frames), scene.model.frame_dt,
+                o.out_dir.c_str());
 
+  FrameBuilder builder(scene);
+  Frame frame;
   Workspace ws;
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t f = 0; f < frames; ++f) {
+  for (std::int64_t f = 0; f <= frames; ++f) {
     const std::int64_t substeps_before = scene.state.substep;
     const auto t0 = std::chrono::steady_clock::now();
-    if (Status s = AdvanceFrame(scene.model, &scene.state, &ws); !s.ok()) {
-      std::fprintf(stderr, "mpmctl run: frame %lld: %s\n", static_cast<long long>(f + 1),
-                   s.ToString().c_str());
-      return 2;
+    if (f > 0) {
+      if (Status s = AdvanceFrame(scene.model, &scene.state, &ws); !s.ok()) {
+        std::fprintf(stderr, "mpmctl run: frame %lld: %s\n", static_cast<long long>(f), s.ToString().c_str());
+        return kExitSessionFailed;
+      }
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const auto stats = ComputeObjectStats(scene.state, scene.object_names.size());
-    for (std::size_t i = 0; i < stats.size(); ++i) {
-      const ObjectStats& s = stats[i];
-      char row[512];
-      std::snprintf(row, sizeof(row), "%lld,%.6f,%lld,%.2f,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6g,%.6f\n",
-                    static_cast<long long>(scene.state.frame), scene.state.time,
-                    static_cast<long long>(scene.state.substep - substeps_before), ms,
-                    scene.object_names[i].c_str(), s.particles, s.centroid(0), s.centroid(1),
-                    s.centroid(2), s.lo(1), s.hi(1), s.max_speed, s.kinetic_energy, s.mean_j);
-      csv << row;
+    builder.Build(scene.state, &frame);
+    if (Status s = exporter.Write(frame); !s.ok()) {
+      std::fprintf(stderr, "mpmctl run: %s\n", s.message().c_str());
+      return kExitUsage;
     }
-    csv.flush();
+    if (o.stats) stats.Write(scene, scene.state.substep - substeps_before, ms);
     if (!o.quiet) {
-      std::printf("frame %4lld  t=%.4f s  %3lld substeps  %7.1f ms ",
-                  static_cast<long long>(scene.state.frame), scene.state.time,
-                  static_cast<long long>(scene.state.substep - substeps_before), ms);
-      for (std::size_t i = 0; i < stats.size(); ++i)
-        std::printf(" %s y=%.3f", scene.object_names[i].c_str(), stats[i].centroid(1));
-      std::printf("\n");
+      std::printf("frame %4lld  t=%.4f s  %3lld substeps  %7.1f ms\n", static_cast<long long>(f),
+                  scene.state.time, static_cast<long long>(scene.state.substep - substeps_before), ms);
       std::fflush(stdout);
     }
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("done: %lld frames, %lld substeps in %.1f s (%.3f ms per substep); statistics in %s\n",
-              static_cast<long long>(frames), static_cast<long long>(scene.state.substep), total,
-              1e3 * total / double(std::max<std::int64_t>(1, scene.state.substep)), csv_path.c_str());
-  return 0;
+  if (o.json)
+    std::printf("{\"out\":\"%s\",\"frames\":%lld,\"substeps\":%lld,\"seconds\":%.3f}\n", o.out_dir.c_str(),
+                static_cast<long long>(frames + 1), static_cast<long long>(scene.state.substep), total);
+  else if (!o.quiet)
+    std::printf("done: %lld frames, %lld substeps in %.1f s; files and manifest.json in %s\n",
+                static_cast<long long>(frames + 1), static_cast<long long>(scene.state.substep), total,
+                o.out_dir.c_str());
+  return kExitOk;
 }
 
 }  // namespace mpm::cli
