@@ -1,0 +1,197 @@
+"""Frames: assembled from StreamFrames' chunks, checked, and unpacked into numpy arrays.
+
+A frame travels as a FrameHeader, data chunks of at most 1 MiB and a FrameEnd with the CRC-32
+(zlib) of all its data bytes (proto/mpm/v1/simulation.proto). FrameAssembler collects one
+frame's bytes into one buffer, checks sizes and the CRC-32 (DataLoss on a mismatch) and
+returns a Frame whose arrays are numpy views of that buffer (numpy.frombuffer, no copy and no
+per-element loop): row p of every particle array is the same particle in every frame.
+"""
+
+import zlib
+
+import numpy as np
+
+from . import errors
+from ._stubs import simulation_pb2
+
+_Section = simulation_pb2.Section
+_DTYPES = {_Section.FLOAT32: np.dtype("<f4"), _Section.UINT16: np.dtype("<u2"),
+           _Section.UINT32: np.dtype("<u4")}
+
+
+class Mesh:
+    """One object's surface in one frame.
+
+    vertices: (V, 3) float32, scene units (m). faces: (F, 3) uint32 vertex indices,
+    counter-clockwise seen from outside. normals: (V, 3) float32 unit outward normals.
+    An object with no surface this frame has V = F = 0.
+    """
+
+    __slots__ = ("vertices", "faces", "normals")
+
+    def __init__(self, vertices=None, faces=None, normals=None):
+        self.vertices = vertices if vertices is not None else np.zeros((0, 3), np.float32)
+        self.faces = faces if faces is not None else np.zeros((0, 3), np.uint32)
+        self.normals = normals if normals is not None else np.zeros((0, 3), np.float32)
+
+    def __repr__(self):
+        return "Mesh(%d vertices, %d faces)" % (len(self.vertices), len(self.faces))
+
+
+class Frame:
+    """One frame of a session.
+
+    index: frame number (0 = the initial state). time: sim seconds.
+    positions: (N, 3) float32, scene units (m); None when particles were not requested.
+    velocities: (N, 3) float32 (m/s), material: (N,) uint16 (index into the scene's material
+    table), object: (N,) uint16 (index into object_names / Session.objects); each None when not
+    requested or not stored by the session.
+    meshes: {object name: Mesh}, empty when meshes were not requested.
+    object_names, object_materials: the session's objects and their material names, in
+    object-id order. header: the raw mpm.v1.FrameHeader.
+    """
+
+    __slots__ = ("index", "time", "particle_count", "positions", "velocities", "material",
+                 "object", "meshes", "object_names", "object_materials", "header")
+
+    def __init__(self, index=0, time=0.0):
+        self.index = index
+        self.time = time
+        self.particle_count = 0
+        self.positions = None
+        self.velocities = None
+        self.material = None
+        self.object = None
+        self.meshes = {}
+        self.object_names = []
+        self.object_materials = []
+        self.header = None
+
+    def __repr__(self):
+        return "Frame(index=%d, time=%g, particles=%d, meshes=%d)" % (
+            self.index, self.time, self.particle_count, len(self.meshes))
+
+    def write_ply(self, path):
+        """Writes the particles as binary PLY, byte for byte what mpmctl writes (export.py)."""
+        from .export import write_ply
+        write_ply(path, self)
+
+    def write_obj(self, path, object_name):
+        """Writes one object's mesh of this frame as OBJ (export.encode_obj)."""
+        from .export import write_obj
+        write_obj(path, self.meshes[object_name], object_name, self._material_of(object_name))
+
+    def _material_of(self, name):
+        try:
+            return self.object_materials[self.object_names.index(name)]
+        except (ValueError, IndexError):
+            return None
+
+
+def _view(buffer, section):
+    dtype = _DTYPES.get(section.dtype)
+    if dtype is None:
+        raise errors.DataLoss("frame section %s: unknown dtype %d" % (section.kind, section.dtype))
+    count = section.count * max(section.components, 1)
+    if count * dtype.itemsize != section.length:
+        raise errors.DataLoss("frame section %s: %d bytes for %d x %d values"
+                              % (_Section.Kind.Name(section.kind), section.length, section.count,
+                                 section.components))
+    array = np.frombuffer(buffer, dtype=dtype, count=count, offset=section.offset)
+    if section.components > 1:
+        array = array.reshape(section.count, section.components)
+    return array
+
+
+def decode_frame(header, buffer):
+    """Unpacks a verified frame's bytes (`buffer`, bytes or bytearray) into a Frame.
+
+    UINT16 positions are dequantised as the C++ client does: float32(q * quantization_scale).
+    """
+    frame = Frame(header.index, header.time)
+    frame.header = header
+    frame.particle_count = header.particle_count
+    frame.object_names = list(header.object_names)
+    frame.object_materials = list(header.object_materials)
+    names = frame.object_names
+    for s in header.sections:
+        if s.offset + s.length > len(buffer):
+            raise errors.DataLoss("frame %d: section past the data" % header.index)
+        if s.kind == _Section.POSITIONS:
+            q = _view(buffer, s)
+            if s.dtype == _Section.UINT16:
+                scale = np.array([header.quantization_scale.x, header.quantization_scale.y,
+                                  header.quantization_scale.z])
+                q = (q * scale).astype(np.float32)
+            frame.positions = q
+        elif s.kind == _Section.VELOCITIES:
+            frame.velocities = _view(buffer, s)
+        elif s.kind == _Section.MATERIAL:
+            frame.material = _view(buffer, s)
+        elif s.kind == _Section.OBJECT:
+            frame.object = _view(buffer, s)
+        elif s.kind in (_Section.MESH_VERTICES, _Section.MESH_NORMALS, _Section.MESH_TRIANGLES):
+            if not 0 <= s.object < len(names):
+                raise errors.DataLoss("frame %d: mesh section of unknown object %d"
+                                      % (header.index, s.object))
+            mesh = frame.meshes.setdefault(names[s.object], Mesh())
+            array = _view(buffer, s)
+            if s.components <= 1:  # an empty section may say 0 components
+                array = array.reshape(-1, 3)
+            if s.kind == _Section.MESH_VERTICES:
+                mesh.vertices = array
+            elif s.kind == _Section.MESH_NORMALS:
+                mesh.normals = array
+            else:
+                mesh.faces = array
+        # other kinds: a newer daemon's section, skipped
+    return frame
+
+
+class FrameAssembler:
+    """Feeds FrameChunk messages; add() returns a Frame when one is complete and verified."""
+
+    def __init__(self):
+        self._header = None
+        self._buffer = None
+        self._filled = 0
+
+    @property
+    def in_frame(self):
+        """True between a header and its end (a frame cut short by a broken stream)."""
+        return self._header is not None
+
+    def add(self, chunk):
+        kind = chunk.WhichOneof("chunk")
+        if kind == "header":
+            if self._header is not None:
+                raise errors.Internal("frame header before the previous frame's end")
+            self._header = chunk.header
+            self._buffer = bytearray(chunk.header.total_bytes)
+            self._filled = 0
+            return None
+        if kind == "data":
+            if self._header is None:
+                raise errors.Internal("frame data before a header")
+            data = chunk.data
+            end = self._filled + len(data)
+            if end > len(self._buffer):
+                raise errors.DataLoss("frame %d: more data than announced" % self._header.index)
+            self._buffer[self._filled:end] = data
+            self._filled = end
+            return None
+        if kind == "end":
+            if self._header is None:
+                raise errors.Internal("frame end before a header")
+            header, buffer, filled = self._header, self._buffer, self._filled
+            self._header = self._buffer = None
+            end = chunk.end
+            if filled != end.total_bytes or filled != header.total_bytes:
+                raise errors.DataLoss("frame %d: got %d bytes of %d"
+                                      % (header.index, filled, end.total_bytes))
+            crc = zlib.crc32(buffer) & 0xFFFFFFFF
+            if crc != end.crc32:
+                raise errors.DataLoss("frame %d: CRC-32 mismatch (computed %08x, FrameEnd says %08x)"
+                                      % (header.index, crc, end.crc32))
+            return decode_frame(header, buffer)
+        raise errors.Internal("empty frame chunk")
