@@ -15,3 +15,8 @@ set(MPM_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH "Seed meshe
 add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(io)
+add_subdirectory(surface)
+add_subdirectory(cli)
+add_subdirectory(session)
+add_subdirectory(service)
+add_subdirectory(python)
