@@ -333,6 +333,7 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
   setup->output.meshing = out.meshing();
   if (out.has_mesh_resolution()) setup->output.mesh_resolution = int(out.mesh_resolution());
   if (out.has_iso_level()) setup->output.iso_level = out.iso_level();
+  if (out.has_mesh_smoothing()) setup->output.mesh_smoothing = int(out.mesh_smoothing());
 
   if (Status s = ValidateModel(m); !s.ok()) return InternalError("model: " + s.message());
   return ValidateState(m, setup->state);

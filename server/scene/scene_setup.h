@@ -16,6 +16,7 @@ struct OutputSettings {
   bool meshing = false;
   int mesh_resolution = 176;  // density grid cells along the longest axis (seed 3.1)
   double iso_level = 0.125;   // seed 3.1
+  int mesh_smoothing = 0;     // Taubin iterations (0: off)
 };
 
 struct SceneSetup {

@@ -226,6 +226,8 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
   if (out.has_mesh_resolution())
     InRange(&p, "output.mesh_resolution", out.mesh_resolution(), 16, 1024, false, false);
   if (out.has_iso_level()) InRange(&p, "output.iso_level", out.iso_level(), 0, 1, true, true);
+  if (out.has_mesh_smoothing())
+    InRange(&p, "output.mesh_smoothing", out.mesh_smoothing(), 0, 100, false, false);
 
   if (p.empty() && over_limit.empty()) return Status::Ok();
   if (p.empty()) return {StatusCode::kResourceExhausted, over_limit.ToStatus().message()};

@@ -20,6 +20,7 @@ FrameBuilder::FrameBuilder(const SceneSetup& scene)
     MesherOptions options;
     options.resolution = output_.mesh_resolution;
     options.iso_level = output_.iso_level;
+    options.smoothing_iterations = output_.mesh_smoothing;
     mesher_ = std::make_unique<Mesher>(scene.model.Extent(), options);
   }
 }

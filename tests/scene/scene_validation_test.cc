@@ -42,7 +42,7 @@ TEST(SceneValidationTest, ReportsEveryProblemWithItsFieldPath) {
        "transform": {"scale": 2, "scale_xyz": {"x": 1, "y": 1, "z": 1}},
        "material_overrides": {"fluid": {"bulk_modulus": 10}}}
     ],
-    "output": {"mesh_resolution": 8, "iso_level": 1.5}
+    "output": {"mesh_resolution": 8, "iso_level": 1.5, "mesh_smoothing": 101}
   })");
   const Status s = ValidateScene(scene, SceneLimits{});
   ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
@@ -67,6 +67,7 @@ TEST(SceneValidationTest, ReportsEveryProblemWithItsFieldPath) {
            "objects[6].material_overrides: model differs from material \"elastic\"",
            "output.mesh_resolution: 8 is outside [16, 1024]",
            "output.iso_level: 1.5 is outside (0, 1)",
+           "output.mesh_smoothing: 101 is outside [0, 100]",
        })
     EXPECT_THAT(m, HasSubstr(expected));
   EXPECT_THAT(m, Not(HasSubstr("objects[0].name")));
