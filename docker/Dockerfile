@@ -57,7 +57,7 @@ RUN if [ -n "$MPM_TEST_DIRS" ]; then \
  && strip --strip-unneeded /build/server/service/mpmd /build/client/cli/mpmctl
 
 # ---------------------------------------------------------------------------------------------
-FROM debian:bookworm-slim
+FROM debian:bookworm-slim AS runtime-files
 
 # The runtime libraries of mpmd and mpmctl (ldd of both: gRPC 1.51, protobuf 3.21, abseil,
 # c-ares, re2, OpenSSL 3, assimp 5 with draco and minizip, libgomp, libstdc++); no docs or
@@ -84,6 +84,16 @@ COPY docker/entrypoint.sh /usr/local/bin/mpm-entrypoint
 # Fail the build, not the first start, if a runtime library is missing.
 RUN ! ldd /usr/local/bin/mpmd /usr/local/bin/mpmctl | grep 'not found' \
  && mpmd --version && mpmctl --version
+# What the base image carries and a server does not need (docs, locales, apt's caches); the
+# final stage copies this tree as one layer, so the deleted files really leave the image.
+RUN rm -rf /usr/share/doc/* /usr/share/man/* /usr/share/info/* /usr/share/locale/* \
+      /usr/share/lintian/* /var/cache/apt/* /var/cache/debconf/*-old /var/lib/apt/lists/* \
+      /var/log/*.log
+
+# ---------------------------------------------------------------------------------------------
+FROM scratch
+COPY --from=runtime-files / /
+RUN chown mpm:mpm /data  # COPY may not keep ownership
 
 # scenes/seed*.json name mesh files (bunny.obj, ...) that are not in the image: mount a mesh
 # folder at /meshes (read-only); mpmctl submit finds them there ($MPM_MESH_PATH) and embeds
