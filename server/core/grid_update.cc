@@ -1,6 +1,10 @@
 #include "core/grid_update.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/node_row.h"
 
 namespace mpm {
 
@@ -21,8 +25,36 @@ void ApplyWall(const Wall& wall, const Vec3& normal, Vec3* v) {
   *v = vt;
 }
 
+namespace {
+
+// ApplyWall for the normal sign * e_axis on a node velocity; the same arithmetic, since
+// removing the normal component of v just zeroes v[axis]. A node without mass has v = 0 and
+// stays so under every wall.
+inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
+  if (wall.behavior == WallBehavior::kSticky) {
+    v[0] = v[1] = v[2] = 0;
+    return;
+  }
+  const Real vn = sign * v[axis];
+  if (wall.behavior == WallBehavior::kSeparate && vn >= 0) return;
+  v[axis] = 0;
+  if (wall.friction > 0) {
+    const Real vt_norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const Real scale = vt_norm > 0 ? std::max(Real(0), 1 - wall.friction * std::abs(vn) / vt_norm)
+                                   : Real(0);
+    v[0] *= scale;
+    v[1] *= scale;
+    v[2] *= scale;
+  }
+}
+
+}  // namespace
+
 void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
-  const Vec3 dv_gravity = dt * model.gravity;
+  const Vec3 dv = dt * model.gravity;
+  const NodeLanes dv_gravity{dv(0), dv(1), dv(2), 0};
+  constexpr RowLaneBits kOnes = ~RowLaneBits(0);
+  constexpr NodeLaneBits kXyz{kOnes, kOnes, kOnes, 0};
   const Vec3i n = model.resolution;
   const int bound = model.bound;
   const int num_blocks = grid->num_blocks();
@@ -30,32 +62,40 @@ void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
 #pragma omp parallel for schedule(static)
   for (int slot = 0; slot < num_blocks; ++slot) {
     GridNode* nodes = grid->block_nodes(slot);
+    // Momentum to velocity with gravity, without branches and in registers (a lane written
+    // through memory would defeat store-to-load forwarding). Nodes without mass get v = 0;
+    // lane 3 keeps the mass.
+    for (int i = 0; i < kBlockNodes; ++i) {
+      NodeLanes node;
+      std::memcpy(&node, nodes[i].v, sizeof node);
+      const Real m = node[3];
+      const bool empty = m <= 0;
+      const Real inv_m = empty ? Real(0) : Real(1) / m;
+      const NodeLanes v = node * inv_m + (empty ? NodeLanes{} : dv_gravity);
+      const NodeLanes out = reinterpret_cast<NodeLanes>(
+          (reinterpret_cast<NodeLaneBits>(v) & kXyz) | (reinterpret_cast<NodeLaneBits>(node) & ~kXyz));
+      std::memcpy(nodes[i].v, &out, sizeof out);
+    }
+
+    // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,
+    // y+, z-, z+, so a corner node gets its walls in the documented order.
     const Vec3i origin = grid->block_coord(slot) * kBlockWidth;
-    // Most blocks have no node within `bound` of a face: no wall tests for them.
-    bool near_wall = false;
     for (int a = 0; a < 3; ++a)
-      near_wall = near_wall || origin(a) < bound || origin(a) + kBlockWidth - 1 > n(a) - bound;
-    for (int i = 0; i < kBlockWidth; ++i)
-      for (int j = 0; j < kBlockWidth; ++j)
-        for (int k = 0; k < kBlockWidth; ++k) {
-          GridNode& node = nodes[NodeInBlock(i, j, k)];
-          if (node.m <= 0) {
-            node.v[0] = node.v[1] = node.v[2] = 0;
-            continue;
-          }
-          const Real inv_m = 1 / node.m;
-          Vec3 v = Vec3(node.v[0], node.v[1], node.v[2]) * inv_m + dv_gravity;
-          if (near_wall) {
-            const Vec3i idx = origin + Vec3i(i, j, k);
-            for (int a = 0; a < 3; ++a) {
-              if (idx(a) < bound) ApplyWall(model.walls[2 * a], Vec3::Unit(a), &v);
-              if (idx(a) > n(a) - bound) ApplyWall(model.walls[2 * a + 1], -Vec3::Unit(a), &v);
-            }
-          }
-          node.v[0] = v(0);
-          node.v[1] = v(1);
-          node.v[2] = v(2);
+      for (int side = 0; side < 2; ++side) {
+        int lo[3] = {0, 0, 0}, hi[3] = {kBlockWidth, kBlockWidth, kBlockWidth};
+        if (side == 0) {
+          hi[a] = std::min(kBlockWidth, bound - origin(a));  // idx < bound
+        } else {
+          lo[a] = std::max(0, n(a) - bound + 1 - origin(a));  // idx > n - bound
         }
+        if (lo[a] >= hi[a]) continue;
+        const Wall& wall = model.walls[2 * a + side];
+        const Real sign = side == 0 ? Real(1) : Real(-1);
+        for (int i = lo[0]; i < hi[0]; ++i)
+          for (int j = lo[1]; j < hi[1]; ++j)
+            for (int k = lo[2]; k < hi[2]; ++k)
+              ApplyAxisWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
+      }
   }
 }
 

@@ -83,7 +83,8 @@ double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed) {
 void SortParticlesByBlock(const Model& model, State* state, Workspace* ws) {
   ws->grid.Configure(model.resolution);
   ws->grid.Rebuild(state->particles.x, model.dx);
-  state->particles.Permute(ws->grid.order(), &ws->sort_scratch);
+  ws->grid.SpatialOrder(&ws->sort_order);
+  state->particles.Permute(ws->sort_order, &ws->sort_scratch);
 }
 
 Status AdvanceFrame(const Model& model, State* state, Workspace* ws, const CancelFn& cancelled) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "core/model.h"
 #include "core/sparse_grid.h"
@@ -30,6 +31,7 @@ struct StageTimes {
 struct Workspace {
   SparseGrid grid;
   Particles sort_scratch;  // buffers for re-sorting particles by block
+  std::vector<std::uint32_t> sort_order;
   Real max_speed = 0;  // m/s after the last substep's G2P
   StageTimes times;
 };
@@ -48,7 +50,8 @@ double MaxWaveSpeed(const Model& model, const State& state);
 // per frame (hardening changes slowly), the particle speed every substep.
 double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed);
 
-// Re-sorts the particle arrays by grid block (see particles.h); results of later substeps
+// Re-sorts the particle arrays by grid block, blocks in space order (SparseGrid::SpatialOrder);
+// results of later substeps
 // depend on this order, so it is part of the deterministic schedule (AdvanceFrame calls it at
 // each frame start).
 void SortParticlesByBlock(const Model& model, State* state, Workspace* workspace);

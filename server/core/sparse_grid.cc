@@ -1,5 +1,6 @@
 #include "core/sparse_grid.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mpm {
@@ -42,40 +43,60 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   const std::size_t n = x.size();
   const Real inv_dx = 1 / dx;
   keys_.resize(n);
-  reach_.resize(n);
+  local_.resize(n);
 
   // The key of each particle's block (truncation is the floor: x / dx >= 0.5).
   const int num = static_cast<int>(n);
 #pragma omp parallel for schedule(static)
   for (int p = 0; p < num; ++p) {
     Vec3i block;
-    int reach = 0;
+    int local = 0;
     for (int a = 0; a < 3; ++a) {
       const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
       block(a) = base >> kBlockBits;
-      reach = (reach << 1) | ((base & (kBlockWidth - 1)) >= kBlockWidth - 2);
+      local = (local << kBlockBits) | (base & (kBlockWidth - 1));
     }
     keys_[p] = Key(block);
-    reach_[p] = static_cast<std::uint8_t>(reach);
+    local_[p] = static_cast<std::uint8_t>(local);
   }
 
   // Runs of equal keys (long ones: the solver keeps particles sorted by block), each assigned
-  // to its block, numbering blocks on first sight.
+  // to its block, numbering blocks on first sight. A stencil base b within the block touches
+  // buffer nodes [b, b + 3); the +1 neighbour is reached when b + 3 > kBlockWidth.
+  constexpr int kMask = kBlockWidth - 1;
   runs_.clear();
   for (std::size_t p = 0; p < n;) {
     const std::int64_t key = keys_[p];
-    std::uint8_t reach = reach_[p];
-    std::size_t q = p + 1;
-    for (; q < n && keys_[q] == key; ++q) reach |= reach_[q];
+    int lo_x = kMask, lo_y = kMask, hi_x = 0, hi_y = 0, hi_z = 0;
+    std::size_t q = p;
+    for (; q < n && keys_[q] == key; ++q) {
+      const int local = local_[q];
+      const int bx = local >> (2 * kBlockBits), by = (local >> kBlockBits) & kMask;
+      lo_x = std::min(lo_x, bx);
+      hi_x = std::max(hi_x, bx);
+      lo_y = std::min(lo_y, by);
+      hi_y = std::max(hi_y, by);
+      hi_z = std::max(hi_z, local & kMask);
+    }
+    const std::uint8_t reach = static_cast<std::uint8_t>(
+        (hi_x + 3 > kBlockWidth) << 2 | (hi_y + 3 > kBlockWidth) << 1 | (hi_z + 3 > kBlockWidth));
     const Vec3i block = Decode(key);
     const int slot = AddBlock(block);
     std::int32_t& pb = pblock_of_slot_[slot];
     if (pb < 0) {
       pb = static_cast<std::int32_t>(particle_blocks_.size());
-      particle_blocks_.push_back(ParticleBlock{block, 0, 0, {}, 0});
+      ParticleBlock fresh{block, 0, 0, {}, 0};
+      fresh.lo[0] = fresh.lo[1] = kMask;
+      fresh.hi[0] = fresh.hi[1] = 0;
+      particle_blocks_.push_back(fresh);
     }
-    particle_blocks_[pb].end += static_cast<std::uint32_t>(q - p);  // count for now
-    particle_blocks_[pb].reach |= reach;
+    ParticleBlock& b = particle_blocks_[pb];
+    b.end += static_cast<std::uint32_t>(q - p);  // count for now
+    b.reach |= reach;
+    b.lo[0] = static_cast<std::uint8_t>(std::min<int>(b.lo[0], lo_x));
+    b.lo[1] = static_cast<std::uint8_t>(std::min<int>(b.lo[1], lo_y));
+    b.hi[0] = static_cast<std::uint8_t>(std::max<int>(b.hi[0], hi_x + 3));
+    b.hi[1] = static_cast<std::uint8_t>(std::max<int>(b.hi[1], hi_y + 3));
     runs_.push_back({static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(q), pb});
     p = q;
   }
@@ -110,7 +131,19 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
 
   // Capacity is kept across steps so pages are touched once.
   nodes_.resize(block_coords_.size() * kBlockNodes);
-  scatter_.resize(particle_blocks_.size() * kScatterNodes);
+  scatter_.resize(particle_blocks_.size() * kScatterStride);
+}
+
+void SparseGrid::SpatialOrder(std::vector<std::uint32_t>* order) const {
+  sorted_.clear();
+  for (std::size_t b = 0; b < particle_blocks_.size(); ++b)
+    sorted_.emplace_back(Key(particle_blocks_[b].coord), static_cast<std::int32_t>(b));
+  std::sort(sorted_.begin(), sorted_.end());
+  order->clear();
+  for (const auto& [key, b] : sorted_) {
+    const ParticleBlock& pb = particle_blocks_[b];
+    order->insert(order->end(), order_.begin() + pb.begin, order_.begin() + pb.end);
+  }
 }
 
 }  // namespace mpm

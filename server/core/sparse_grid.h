@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/types.h"
@@ -29,6 +30,9 @@ inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
 // the quadratic stencil.
 inline constexpr int kScatterWidth = kBlockWidth + 2;
 inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterWidth;
+// Nodes allocated per scatter buffer: 4 nodes of padding, because a z row is read and written
+// 4 nodes at a time (node_row.h) and the last row's window runs one node past the buffer.
+inline constexpr int kScatterStride = kScatterNodes + 4;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
 struct alignas(4 * sizeof(Real)) GridNode {
@@ -52,6 +56,10 @@ class SparseGrid {
     // block along an axis when its stencil base is in the block's last two nodes).
     std::array<std::int32_t, 8> neighbor{};
     std::uint8_t reach = 0;  // bit 2: +x, bit 1: +y, bit 0: +z reached by some particle
+    // The x and y node ranges [lo, hi) of the scatter buffer that this block's particles
+    // touch (within [0, kScatterWidth)): P2G and G2P move only these rows.
+    std::uint8_t lo[2] = {0, 0};
+    std::uint8_t hi[2] = {kScatterWidth, kScatterWidth};
   };
 
   // Sizes the block table for a domain of `resolution` cells per axis (nodes 0..resolution).
@@ -62,13 +70,20 @@ class SparseGrid {
   // Node and scatter buffer contents are left undefined (P2G overwrites them).
   void Rebuild(const std::vector<Vec3>& x, Real dx);
 
+  // Particle indices grouped by block with the blocks in order of their coordinates (x, then
+  // y, then z), each block's particles in index order. Sorting particles this way (the solver
+  // does at each frame) numbers blocks in space order, so blocks that share nodes sit close
+  // in memory and are visited close in time.
+  void SpatialOrder(std::vector<std::uint32_t>* order) const;
+
   const std::vector<ParticleBlock>& particle_blocks() const { return particle_blocks_; }
   // Particle indices grouped by particle block (see ParticleBlock::begin/end).
   const std::vector<std::uint32_t>& order() const { return order_; }
-  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest.
-  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterNodes; }
+  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest,
+  // then padding up to kScatterStride.
+  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterStride; }
   const Vec4* scatter_buffer(int pb) const {
-    return scatter_.data() + std::size_t(pb) * kScatterNodes;
+    return scatter_.data() + std::size_t(pb) * kScatterStride;
   }
   // The particle blocks whose buffers overlap grid block `slot`: entry (a * 4 + b * 2 + c) is the
   // particle block at coord - (a, b, c), or -1.
@@ -110,10 +125,11 @@ class SparseGrid {
   std::vector<ParticleBlock> particle_blocks_;
   std::vector<std::uint32_t> order_;
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
-  std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
+  std::vector<Vec4> scatter_;                  // kScatterStride per particle block
   std::vector<std::int64_t> keys_;  // per particle: block key, scratch
-  std::vector<std::uint8_t> reach_;  // per particle: ParticleBlock::reach bits, scratch
+  std::vector<std::uint8_t> local_;  // per particle: stencil base within its block, x y z 2 bits each
   std::vector<Run> runs_;
+  mutable std::vector<std::pair<std::int64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
 };
 
 }  // namespace mpm

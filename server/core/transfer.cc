@@ -10,13 +10,14 @@
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
+#include "core/node_row.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
 
 // The per-block kernels are also built for x86-64-v3 (AVX2, FMA) and chosen at load time, so
 // one portable binary (no -march=native) runs the fast path where the CPU has it.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(MPM_NO_CLONES)
-#define MPM_HOT_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#define MPM_HOT_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
 #else
 #define MPM_HOT_KERNEL
 #endif
@@ -40,6 +41,16 @@ inline Vec4 Extend(const Vec3& v, Real w) { return Vec4(v(0), v(1), v(2), w); }
 // Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
 inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
   return s.base - block * kBlockWidth;
+}
+
+// The rows along one axis that the block at offset `shift` (0 or 1) shares with a particle
+// block's buffer, clipped to the rows [lo, hi) its particles touch: buffer rows
+// [*begin, *begin + count), which are that block's rows from *begin - shift * kBlockWidth.
+// The count may be 0 or negative: nothing shared.
+inline int SharedRows(int shift, int lo, int hi, int* begin) {
+  const int first = shift * kBlockWidth;
+  *begin = std::max(first, lo);
+  return std::min(first + kBlockWidth, hi) - *begin;
 }
 
 // Copies rows of kCount nodes (z fastest) of a grid block, ni x nj of them, into the local
@@ -98,7 +109,10 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   const Real inv_dx = 1 / dx;
   const Real stress_scale = -dt * 4 * inv_dx * inv_dx;
   LocalBuffer& local = *local_buffer;
-  std::memset(static_cast<void*>(local), 0, sizeof(LocalBuffer));
+  // Only the rows the particles touch are zeroed, summed (ParticleToGrid) and read.
+  for (int i = pb.lo[0]; i < pb.hi[0]; ++i)
+    for (int j = pb.lo[1]; j < pb.hi[1]; ++j)
+      for (int k = 0; k < kLocal; ++k) local[i][j][k].setZero();
   for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
     const std::uint32_t p = order[oi];
     const Material& mat = model.materials[ps.material[p]];
@@ -138,44 +152,47 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   const Real runaway_speed = model.runaway_cells * dx / dt;
   const Vec3 lo = Vec3::Constant(dx);
   const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
-  alignas(64) LocalBuffer local;
+  alignas(64) Vec4 storage[kScatterStride];  // padded: see kScatterStride
+  LocalBuffer& local = *reinterpret_cast<LocalBuffer*>(storage);
   // Gather the velocities of the nodes this block's particles read, from each block they
   // reach (lane 3 carries the mass, unused).
   for (int nb = 0; nb < 8; ++nb) {
     if (pb.neighbor[nb] < 0) continue;
-    const GridNode* src = grid.block_nodes(pb.neighbor[nb]);
-    const int oi = (nb >> 2) * kBlockWidth, oj = ((nb >> 1) & 1) * kBlockWidth;
-    const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj);
+    int i0, j0;
+    const int ni = SharedRows(nb >> 2, pb.lo[0], pb.hi[0], &i0);
+    const int nj = SharedRows((nb >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
+    if (ni <= 0 || nj <= 0) continue;
+    const GridNode* src = grid.block_nodes(pb.neighbor[nb]) +
+                          NodeInBlock(i0 - (nb >> 2) * kBlockWidth, j0 - ((nb >> 1) & 1) * kBlockWidth, 0);
     if (nb & 1)
-      CopyRows<kLocal - kBlockWidth>(src, ni, nj, &local[oi][oj][kBlockWidth]);
+      CopyRows<kLocal - kBlockWidth>(src, ni, nj, &local[i0][j0][kBlockWidth]);
     else
-      CopyRows<kBlockWidth>(src, ni, nj, &local[oi][oj][0]);
+      CopyRows<kBlockWidth>(src, ni, nj, &local[i0][j0][0]);
   }
 
   for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
     const std::uint32_t p = order[oi];
     const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
     const Vec3i lb = LocalBase(s, pb.coord);
-    // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
-    // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
-    Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
+    // Separable sums over z rows (node_row.h): v = sum w v_n and the first moments
+    // m_a = sum w v_n idx_a, so that sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
+    const NodeRow wk = NodeWeights3(s.w[2]);
+    NodeRow sum = {}, sum_i = {}, sum_j = {};
     for (int i = 0; i < 3; ++i) {
-      Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
+      NodeRow plane = {}, plane_j = {};
       for (int j = 0; j < 3; ++j) {
-        const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
-        const Vec4 w1 = s.w[2][1] * row[1];
-        const Vec4 w2 = s.w[2][2] * row[2];
-        const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
-        const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
-        bi_sum += s.w[1][j] * a;
-        bj += (s.w[1][j] * Real(j)) * a;
-        bk += s.w[1][j] * ak;
+        const NodeRow t = (s.w[1][j] * wk) * ClearNode3(LoadRow(local[lb(0) + i][lb(1) + j][lb(2)].data()));
+        plane += t;
+        plane_j += Real(j) * t;
       }
-      v += s.w[0][i] * bi_sum;
-      m0 += (s.w[0][i] * Real(i)) * bi_sum;
-      m1 += s.w[0][i] * bj;
-      m2 += s.w[0][i] * bk;
+      sum += s.w[0][i] * plane;
+      sum_i += (s.w[0][i] * Real(i)) * plane;
+      sum_j += s.w[0][i] * plane_j;
     }
+    const Vec4 v = RowNode(sum, 0) + RowNode(sum, 1) + RowNode(sum, 2);
+    const Vec4 m0 = RowNode(sum_i, 0) + RowNode(sum_i, 1) + RowNode(sum_i, 2);
+    const Vec4 m1 = RowNode(sum_j, 0) + RowNode(sum_j, 1) + RowNode(sum_j, 2);
+    const Vec4 m2 = RowNode(sum, 1) + Real(2) * RowNode(sum, 2);
     const Vec3 vp = v.head<3>();
     Mat3 b;
     b.col(0) = m0.head<3>();
@@ -231,15 +248,19 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
       const auto& sources = grid->sources(slot);
       for (int n = 0; n < 8; ++n) {
         if (sources[n] < 0) continue;
+        const SparseGrid::ParticleBlock& pb = blocks[sources[n]];
         const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid->scatter_buffer(sources[n]));
         // The source block sits one block lower along each axis whose offset bit is set; only
         // its 2-node overhang reaches this block there.
-        const int oi = (n >> 2) * kBlockWidth, oj = ((n >> 1) & 1) * kBlockWidth;
-        const int ni = std::min(kBlockWidth, kLocal - oi), nj = std::min(kBlockWidth, kLocal - oj);
+        int i0, j0;
+        const int ni = SharedRows(n >> 2, pb.lo[0], pb.hi[0], &i0);
+        const int nj = SharedRows((n >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
+        if (ni <= 0 || nj <= 0) continue;
+        Vec4* out = sum + NodeInBlock(i0 - (n >> 2) * kBlockWidth, j0 - ((n >> 1) & 1) * kBlockWidth, 0);
         if (n & 1)
-          AddRows<kLocal - kBlockWidth>(&src[oi][oj][kBlockWidth], ni, nj, sum);
+          AddRows<kLocal - kBlockWidth>(&src[i0][j0][kBlockWidth], ni, nj, out);
         else
-          AddRows<kBlockWidth>(&src[oi][oj][0], ni, nj, sum);
+          AddRows<kBlockWidth>(&src[i0][j0][0], ni, nj, out);
       }
       for (int n = 0; n < kBlockNodes; ++n) Eigen::Map<Vec4, Eigen::Aligned16>(nodes[n].v) = sum[n];
     }

@@ -8,7 +8,9 @@
 //   seed-anim  the whole 300-frame seed animation with 2 threads: total and mean per substep
 // Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
 //                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
-//                  [--seed-frames N]
+//                  [--seed-frames N] [--state-cache FILE]
+// --state-cache keeps the seed-late starting state in FILE (a checkpoint): written when FILE is
+// missing, read when present, so A/B runs of two builds skip the warm-up and start alike.
 // "all" runs every scenario but seed-anim.
 // Never asserts time; compare figures from one run on one machine.
 #include <omp.h>
@@ -18,13 +20,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/solver.h"
 #include "core/validation.h"
+#include "io/atomic_file.h"
 #include "scene/scene_builder.h"
+#include "session/checkpoint.h"
 #include "scene/scene_json.h"
 
 namespace {
@@ -37,6 +43,7 @@ struct Options {
   std::vector<std::string> mesh_path;
   std::string scenes_dir = MPM_SCENES_DIR;
   int seed_frames = 60;  // frames run before measuring "seed-late"
+  std::string state_cache;  // checkpoint of the seed-late start, reused when present
 };
 
 double Median(std::vector<double> v) {
@@ -76,13 +83,26 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     const double n = double(state.particles.size());
     const double ms = Median(total);
     std::printf(
-        "%-8s threads=%d particles=%.0f blocks=%d  %.3f ms/substep  %.2f M particle-substeps/s"
+        "%-8s threads=%d particles=%.0f blocks=%d pblocks=%zu  %.3f ms/substep  %.2f M particle-substeps/s"
         "  [bin %.3f  p2g %.3f  grid %.3f  g2p %.3f ms]\n",
-        name, threads, n, ws.grid.num_blocks(), ms, n / (ms * 1e-3) / 1e6, Median(bin),
+        name, threads, n, ws.grid.num_blocks(), ws.grid.particle_blocks().size(), ms, n / (ms * 1e-3) / 1e6, Median(bin),
         Median(p2g), Median(grid), Median(g2p));
     std::fflush(stdout);
   }
   return 0;
+}
+
+// Reads a cached state; false (and a note) when there is none or it does not decode.
+bool LoadCachedState(const std::string& path, mpm::State* state) {
+  if (path.empty()) return false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (mpm::Status s = mpm::DecodeCheckpoint(std::move(bytes), path, state); !s.ok()) {
+    std::fprintf(stderr, "mpm_bench: ignoring %s\n", s.ToString().c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -104,6 +124,7 @@ int main(int argc, char** argv) {
     else if (a == "--mesh-path") opt.mesh_path.push_back(next());
     else if (a == "--scenes") opt.scenes_dir = next();
     else if (a == "--seed-frames") opt.seed_frames = std::atoi(next().c_str());
+    else if (a == "--state-cache") opt.state_cache = next();
     else if (a == "--threads") {
       opt.threads.clear();
       std::stringstream s(next());
@@ -143,10 +164,14 @@ int main(int argc, char** argv) {
     if (!wants(name)) continue;
     mpm::SceneSetup seed;
     load_seed(std::strcmp(name, "seed512") == 0 ? 512 : 128, &seed);
-    if (std::strcmp(name, "seed-late") == 0) {
+    if (std::strcmp(name, "seed-late") == 0 && !LoadCachedState(opt.state_cache, &seed.state)) {
       mpm::Workspace ws;
       for (int f = 0; f < opt.seed_frames; ++f)
         if (mpm::Status s = mpm::AdvanceFrame(seed.model, &seed.state, &ws); !s.ok()) return 1;
+      if (!opt.state_cache.empty())
+        if (mpm::Status s = mpm::WriteFileAtomic(opt.state_cache, mpm::EncodeCheckpoint(seed.state));
+            !s.ok())
+          std::fprintf(stderr, "mpm_bench: %s\n", s.ToString().c_str());
     }
     rc |= Run(name, seed, opt);
   }
