@@ -28,6 +28,14 @@ inline NodeRow LoadRow(const Real* p) {
 }
 inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
 
+// node += d for the node (4 Reals) at `p`, whole-node load and store.
+inline void AddToNode(Real* p, const NodeLanes& d) {
+  NodeLanes n;
+  std::memcpy(&n, p, sizeof n);
+  n += d;
+  std::memcpy(p, &n, sizeof n);
+}
+
 // (a, a, a, 0) with each entry a node of 4 lanes.
 inline NodeRow Repeat3(const Vec4& a) {
   return NodeRow{a(0), a(1), a(2), a(3), a(0), a(1), a(2), a(3),

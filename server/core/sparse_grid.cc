@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 namespace mpm {
 
 void SparseGrid::Configure(const Vec3i& resolution) {
@@ -32,6 +34,39 @@ int SparseGrid::FindBlock(const Vec3i& node) const {
   return slot_of_key_[Key(b)];
 }
 
+void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
+  // A stencil base b within the block touches buffer nodes [b, b + 3); the +1 neighbour is
+  // reached when b + 3 > kBlockWidth.
+  constexpr int kMask = kBlockWidth - 1;
+  runs->clear();
+  for (std::size_t p = begin; p < end;) {
+    const std::int64_t key = keys_[p];
+    int lo_x = kMask, lo_y = kMask, hi_x = 0, hi_y = 0, hi_z = 0;
+    std::size_t q = p;
+    for (; q < end && keys_[q] == key; ++q) {
+      const int local = local_[q];
+      const int bx = local >> (2 * kBlockBits), by = (local >> kBlockBits) & kMask;
+      lo_x = std::min(lo_x, bx);
+      hi_x = std::max(hi_x, bx);
+      lo_y = std::min(lo_y, by);
+      hi_y = std::max(hi_y, by);
+      hi_z = std::max(hi_z, local & kMask);
+    }
+    Run r;
+    r.begin = static_cast<std::uint32_t>(p);
+    r.end = static_cast<std::uint32_t>(q);
+    r.pblock = -1;
+    r.reach = static_cast<std::uint8_t>((hi_x + 3 > kBlockWidth) << 2 |
+                                        (hi_y + 3 > kBlockWidth) << 1 | (hi_z + 3 > kBlockWidth));
+    r.lo[0] = static_cast<std::uint8_t>(lo_x);
+    r.lo[1] = static_cast<std::uint8_t>(lo_y);
+    r.hi[0] = static_cast<std::uint8_t>(hi_x + 3);
+    r.hi[1] = static_cast<std::uint8_t>(hi_y + 3);
+    runs->push_back(r);
+    p = q;
+  }
+}
+
 void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   // Reset the table entries the previous step used.
   for (const Vec3i& b : block_coords_) slot_of_key_[Key(b)] = -1;
@@ -45,60 +80,54 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   keys_.resize(n);
   local_.resize(n);
 
-  // The key of each particle's block (truncation is the floor: x / dx >= 0.5).
-  const int num = static_cast<int>(n);
-#pragma omp parallel for schedule(static)
-  for (int p = 0; p < num; ++p) {
-    Vec3i block;
-    int local = 0;
-    for (int a = 0; a < 3; ++a) {
-      const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
-      block(a) = base >> kBlockBits;
-      local = (local << kBlockBits) | (base & (kBlockWidth - 1));
+  // Each thread takes a contiguous share of the particles: the key of each particle's block
+  // (truncation is the floor: x / dx >= 0.5) and its stencil base within the block, then the
+  // runs of equal keys in its share (long ones: the solver keeps particles sorted by block).
+  // A run cut at a share boundary is two runs of one block, so the result does not depend on
+  // the thread count.
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    runs_.resize(std::size_t(nt));
+    const std::size_t begin = n * std::size_t(t) / std::size_t(nt);
+    const std::size_t end = n * std::size_t(t + 1) / std::size_t(nt);
+    for (std::size_t p = begin; p < end; ++p) {
+      Vec3i block;
+      int local = 0;
+      for (int a = 0; a < 3; ++a) {
+        const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
+        block(a) = base >> kBlockBits;
+        local = (local << kBlockBits) | (base & (kBlockWidth - 1));
+      }
+      keys_[p] = Key(block);
+      local_[p] = static_cast<std::uint8_t>(local);
     }
-    keys_[p] = Key(block);
-    local_[p] = static_cast<std::uint8_t>(local);
+    ScanRuns(begin, end, &runs_[std::size_t(t)]);
   }
 
-  // Runs of equal keys (long ones: the solver keeps particles sorted by block), each assigned
-  // to its block, numbering blocks on first sight. A stencil base b within the block touches
-  // buffer nodes [b, b + 3); the +1 neighbour is reached when b + 3 > kBlockWidth.
-  constexpr int kMask = kBlockWidth - 1;
-  runs_.clear();
-  for (std::size_t p = 0; p < n;) {
-    const std::int64_t key = keys_[p];
-    int lo_x = kMask, lo_y = kMask, hi_x = 0, hi_y = 0, hi_z = 0;
-    std::size_t q = p;
-    for (; q < n && keys_[q] == key; ++q) {
-      const int local = local_[q];
-      const int bx = local >> (2 * kBlockBits), by = (local >> kBlockBits) & kMask;
-      lo_x = std::min(lo_x, bx);
-      hi_x = std::max(hi_x, bx);
-      lo_y = std::min(lo_y, by);
-      hi_y = std::max(hi_y, by);
-      hi_z = std::max(hi_z, local & kMask);
+  // Runs in particle order, each assigned to its block, numbering blocks on first sight.
+  for (std::vector<Run>& runs : runs_) {
+    for (Run& r : runs) {
+      const Vec3i block = Decode(keys_[r.begin]);
+      const int slot = AddBlock(block);
+      std::int32_t& pb = pblock_of_slot_[slot];
+      if (pb < 0) {
+        pb = static_cast<std::int32_t>(particle_blocks_.size());
+        ParticleBlock fresh{block, 0, 0, {}, 0};
+        fresh.lo[0] = fresh.lo[1] = kScatterWidth;
+        fresh.hi[0] = fresh.hi[1] = 0;
+        particle_blocks_.push_back(fresh);
+      }
+      ParticleBlock& b = particle_blocks_[pb];
+      b.end += r.end - r.begin;  // count for now
+      b.reach |= r.reach;
+      for (int a = 0; a < 2; ++a) {
+        b.lo[a] = std::min(b.lo[a], r.lo[a]);
+        b.hi[a] = std::max(b.hi[a], r.hi[a]);
+      }
+      r.pblock = pb;
     }
-    const std::uint8_t reach = static_cast<std::uint8_t>(
-        (hi_x + 3 > kBlockWidth) << 2 | (hi_y + 3 > kBlockWidth) << 1 | (hi_z + 3 > kBlockWidth));
-    const Vec3i block = Decode(key);
-    const int slot = AddBlock(block);
-    std::int32_t& pb = pblock_of_slot_[slot];
-    if (pb < 0) {
-      pb = static_cast<std::int32_t>(particle_blocks_.size());
-      ParticleBlock fresh{block, 0, 0, {}, 0};
-      fresh.lo[0] = fresh.lo[1] = kMask;
-      fresh.hi[0] = fresh.hi[1] = 0;
-      particle_blocks_.push_back(fresh);
-    }
-    ParticleBlock& b = particle_blocks_[pb];
-    b.end += static_cast<std::uint32_t>(q - p);  // count for now
-    b.reach |= reach;
-    b.lo[0] = static_cast<std::uint8_t>(std::min<int>(b.lo[0], lo_x));
-    b.lo[1] = static_cast<std::uint8_t>(std::min<int>(b.lo[1], lo_y));
-    b.hi[0] = static_cast<std::uint8_t>(std::max<int>(b.hi[0], hi_x + 3));
-    b.hi[1] = static_cast<std::uint8_t>(std::max<int>(b.hi[1], hi_y + 3));
-    runs_.push_back({static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(q), pb});
-    p = q;
   }
 
   // Counts to ranges, then a stable counting sort of particle indices, one run at a time.
@@ -109,11 +138,12 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     offset += count;
   }
   order_.resize(n);
-  for (const Run& r : runs_) {
-    std::uint32_t* out = order_.data() + particle_blocks_[r.pblock].end;
-    for (std::uint32_t p = r.begin; p < r.end; ++p) *out++ = p;
-    particle_blocks_[r.pblock].end += r.end - r.begin;
-  }
+  for (const std::vector<Run>& runs : runs_)
+    for (const Run& r : runs) {
+      std::uint32_t* out = order_.data() + particle_blocks_[r.pblock].end;
+      for (std::uint32_t p = r.begin; p < r.end; ++p) *out++ = p;
+      particle_blocks_[r.pblock].end += r.end - r.begin;
+    }
 
   // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each.
   for (std::size_t i = 0; i < particle_blocks_.size(); ++i) {

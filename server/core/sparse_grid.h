@@ -114,7 +114,10 @@ class SparseGrid {
   struct Run {  // particles [begin, end) all in particle block `pblock`
     std::uint32_t begin, end;
     std::int32_t pblock;
+    std::uint8_t reach, lo[2], hi[2];  // as in ParticleBlock, over this run
   };
+  // Appends the runs of equal keys among particles [begin, end) to `runs` (cleared first).
+  void ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const;
 
   Vec3i resolution_{0, 0, 0};
   Vec3i blocks_{0, 0, 0};                 // blocks per axis in the table
@@ -128,7 +131,7 @@ class SparseGrid {
   std::vector<Vec4> scatter_;                  // kScatterStride per particle block
   std::vector<std::int64_t> keys_;  // per particle: block key, scratch
   std::vector<std::uint8_t> local_;  // per particle: stencil base within its block, x y z 2 bits each
-  std::vector<Run> runs_;
+  std::vector<std::vector<Run>> runs_;  // per OpenMP thread, in particle order; scratch
   mutable std::vector<std::pair<std::int64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
 };
 

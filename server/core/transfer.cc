@@ -126,18 +126,23 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx);
     // node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3.
     const Mat3 a = ((stress_scale * ps.vol0[p]) * tau + mass * ps.c[p]) * dx;
-    const Vec4 q = Extend(mass * ps.v[p] - a * s.fx, mass);
-    const Vec4 a0 = Extend(a.col(0), 0), a1 = Extend(a.col(1), 0), a2 = Extend(a.col(2), 0);
+    const Vec3 mv = mass * ps.v[p] - a * s.fx;
+    // Lanes built from scalars stay in registers (an Eigen Vec4 built from a Vec3 goes
+    // through memory and stalls store-to-load forwarding).
+    const NodeLanes q{mv(0), mv(1), mv(2), mass};
+    const NodeLanes a0{a(0, 0), a(1, 0), a(2, 0), 0};
+    const NodeLanes a1{a(0, 1), a(1, 1), a(2, 1), 0};
+    const NodeLanes a2{a(0, 2), a(1, 2), a(2, 2), 0};
     const Vec3i lb = LocalBase(s, pb.coord);
     for (int i = 0; i < 3; ++i) {
-      const Vec4 qi = q + Real(i) * a0;
+      const NodeLanes qi = q + Real(i) * a0;
       for (int j = 0; j < 3; ++j) {
-        const Vec4 qj = qi + Real(j) * a1;
+        const NodeLanes qj = qi + Real(j) * a1;
         const Real wij = s.w[0][i] * s.w[1][j];
-        Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
-        row[0] += (wij * s.w[2][0]) * qj;
-        row[1] += (wij * s.w[2][1]) * (qj + a2);
-        row[2] += (wij * s.w[2][2]) * (qj + Real(2) * a2);
+        Real* row = local[lb(0) + i][lb(1) + j][lb(2)].data();
+        AddToNode(row, (wij * s.w[2][0]) * qj);
+        AddToNode(row + 4, (wij * s.w[2][1]) * (qj + a2));
+        AddToNode(row + 8, (wij * s.w[2][2]) * (qj + Real(2) * a2));
       }
     }
   }
