@@ -50,53 +50,55 @@ inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
 
 }  // namespace
 
-void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
+void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block, GridNode* nodes) {
   const Vec3 dv = dt * model.gravity;
   const NodeLanes dv_gravity{dv(0), dv(1), dv(2), 0};
   constexpr RowLaneBits kOnes = ~RowLaneBits(0);
   constexpr NodeLaneBits kXyz{kOnes, kOnes, kOnes, 0};
   const Vec3i n = model.resolution;
   const int bound = model.bound;
-  const int num_blocks = grid->num_blocks();
 
-#pragma omp parallel for schedule(static)
-  for (int slot = 0; slot < num_blocks; ++slot) {
-    GridNode* nodes = grid->block_nodes(slot);
-    // Momentum to velocity with gravity, without branches and in registers (a lane written
-    // through memory would defeat store-to-load forwarding). Nodes without mass get v = 0;
-    // lane 3 keeps the mass.
-    for (int i = 0; i < kBlockNodes; ++i) {
-      NodeLanes node;
-      std::memcpy(&node, nodes[i].v, sizeof node);
-      const Real m = node[3];
-      const bool empty = m <= 0;
-      const Real inv_m = empty ? Real(0) : Real(1) / m;
-      const NodeLanes v = node * inv_m + (empty ? NodeLanes{} : dv_gravity);
-      const NodeLanes out = reinterpret_cast<NodeLanes>(
-          (reinterpret_cast<NodeLaneBits>(v) & kXyz) | (reinterpret_cast<NodeLaneBits>(node) & ~kXyz));
-      std::memcpy(nodes[i].v, &out, sizeof out);
-    }
-
-    // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,
-    // y+, z-, z+, so a corner node gets its walls in the documented order.
-    const Vec3i origin = grid->block_coord(slot) * kBlockWidth;
-    for (int a = 0; a < 3; ++a)
-      for (int side = 0; side < 2; ++side) {
-        int lo[3] = {0, 0, 0}, hi[3] = {kBlockWidth, kBlockWidth, kBlockWidth};
-        if (side == 0) {
-          hi[a] = std::min(kBlockWidth, bound - origin(a));  // idx < bound
-        } else {
-          lo[a] = std::max(0, n(a) - bound + 1 - origin(a));  // idx > n - bound
-        }
-        if (lo[a] >= hi[a]) continue;
-        const Wall& wall = model.walls[2 * a + side];
-        const Real sign = side == 0 ? Real(1) : Real(-1);
-        for (int i = lo[0]; i < hi[0]; ++i)
-          for (int j = lo[1]; j < hi[1]; ++j)
-            for (int k = lo[2]; k < hi[2]; ++k)
-              ApplyAxisWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
-      }
+  // Momentum to velocity with gravity, without branches and in registers (a lane written
+  // through memory would defeat store-to-load forwarding). Nodes without mass get v = 0;
+  // lane 3 keeps the mass.
+  for (int i = 0; i < kBlockNodes; ++i) {
+    NodeLanes node;
+    std::memcpy(&node, nodes[i].v, sizeof node);
+    const Real m = node[3];
+    const bool empty = m <= 0;
+    const Real inv_m = empty ? Real(0) : Real(1) / m;
+    const NodeLanes v = node * inv_m + (empty ? NodeLanes{} : dv_gravity);
+    const NodeLanes out = reinterpret_cast<NodeLanes>(
+        (reinterpret_cast<NodeLaneBits>(v) & kXyz) | (reinterpret_cast<NodeLaneBits>(node) & ~kXyz));
+    std::memcpy(nodes[i].v, &out, sizeof out);
   }
+
+  // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,
+  // y+, z-, z+, so a corner node gets its walls in the documented order.
+  const Vec3i origin = block * kBlockWidth;
+  for (int a = 0; a < 3; ++a)
+    for (int side = 0; side < 2; ++side) {
+      int lo[3] = {0, 0, 0}, hi[3] = {kBlockWidth, kBlockWidth, kBlockWidth};
+      if (side == 0) {
+        hi[a] = std::min(kBlockWidth, bound - origin(a));  // idx < bound
+      } else {
+        lo[a] = std::max(0, n(a) - bound + 1 - origin(a));  // idx > n - bound
+      }
+      if (lo[a] >= hi[a]) continue;
+      const Wall& wall = model.walls[2 * a + side];
+      const Real sign = side == 0 ? Real(1) : Real(-1);
+      for (int i = lo[0]; i < hi[0]; ++i)
+        for (int j = lo[1]; j < hi[1]; ++j)
+          for (int k = lo[2]; k < hi[2]; ++k)
+            ApplyAxisWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
+    }
+}
+
+void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
+  const int num_blocks = grid->num_blocks();
+#pragma omp parallel for schedule(static)
+  for (int slot = 0; slot < num_blocks; ++slot)
+    UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot));
 }
 
 }  // namespace mpm

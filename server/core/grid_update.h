@@ -18,4 +18,7 @@ void ApplyWall(const Wall& wall, const Vec3& normal, Vec3* v);
 // the order x, y, z). Nodes without mass get v = 0. Overwrites GridNode::v with velocity.
 void UpdateGrid(const Model& model, Real dt, SparseGrid* grid);
 
+// UpdateGrid for the kBlockNodes nodes of the grid block at block coordinate `block`.
+void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block, GridNode* nodes);
+
 }  // namespace mpm

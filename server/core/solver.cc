@@ -38,10 +38,11 @@ Status Step(const Model& model, double dt, State* state, Workspace* ws) {
   ws->grid.Configure(model.resolution);
   ws->grid.Rebuild(state->particles.x, model.dx);
   const auto t1 = Clock::now();
-  const ParticleFault p2g_fault = ParticleToGrid(model, rdt, &state->particles, &ws->grid);
+  const ParticleFault p2g_fault =
+      ParticleToGrid(model, rdt, &state->particles, &ws->grid, ws->fuse_grid_update);
   const auto t2 = Clock::now();
   if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
-  UpdateGrid(model, rdt, &ws->grid);
+  if (!ws->fuse_grid_update) UpdateGrid(model, rdt, &ws->grid);
   const auto t3 = Clock::now();
   const GridToParticleResult g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
   const auto t4 = Clock::now();

@@ -32,6 +32,9 @@ struct Workspace {
   SparseGrid grid;
   Particles sort_scratch;  // buffers for re-sorting particles by block
   std::vector<std::uint32_t> sort_order;
+  // The grid update runs inside P2G's block sums (same results, one pass fewer over the
+  // nodes); false runs it as its own stage, so that its time can be measured apart.
+  bool fuse_grid_update = true;
   Real max_speed = 0;  // m/s after the last substep's G2P
   StageTimes times;
 };

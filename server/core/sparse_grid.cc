@@ -35,34 +35,24 @@ int SparseGrid::FindBlock(const Vec3i& node) const {
 }
 
 void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
-  // A stencil base b within the block touches buffer nodes [b, b + 3); the +1 neighbour is
-  // reached when b + 3 > kBlockWidth.
-  constexpr int kMask = kBlockWidth - 1;
   runs->clear();
   for (std::size_t p = begin; p < end;) {
     const std::int64_t key = keys_[p];
-    int lo_x = kMask, lo_y = kMask, hi_x = 0, hi_y = 0, hi_z = 0;
+    unsigned bases = 0;
     std::size_t q = p;
-    for (; q < end && keys_[q] == key; ++q) {
-      const int local = local_[q];
-      const int bx = local >> (2 * kBlockBits), by = (local >> kBlockBits) & kMask;
-      lo_x = std::min(lo_x, bx);
-      hi_x = std::max(hi_x, bx);
-      lo_y = std::min(lo_y, by);
-      hi_y = std::max(hi_y, by);
-      hi_z = std::max(hi_z, local & kMask);
-    }
-    Run r;
+    for (; q < end && keys_[q] == key; ++q) bases |= bases_[q];
+    // Stencil bases b within the block touch buffer nodes [b, b + 3); the +1 neighbour is
+    // reached when b + 3 > kBlockWidth, i.e. b >= 2.
+    const unsigned bx = bases & 15, by = (bases >> 4) & 15, bz = bases >> 8;
+    Run& r = runs->emplace_back();
     r.begin = static_cast<std::uint32_t>(p);
     r.end = static_cast<std::uint32_t>(q);
     r.pblock = -1;
-    r.reach = static_cast<std::uint8_t>((hi_x + 3 > kBlockWidth) << 2 |
-                                        (hi_y + 3 > kBlockWidth) << 1 | (hi_z + 3 > kBlockWidth));
-    r.lo[0] = static_cast<std::uint8_t>(lo_x);
-    r.lo[1] = static_cast<std::uint8_t>(lo_y);
-    r.hi[0] = static_cast<std::uint8_t>(hi_x + 3);
-    r.hi[1] = static_cast<std::uint8_t>(hi_y + 3);
-    runs->push_back(r);
+    r.reach = static_cast<std::uint8_t>((bx > 3) << 2 | (by > 3) << 1 | (bz > 3));
+    r.lo[0] = static_cast<std::uint8_t>(__builtin_ctz(bx));
+    r.lo[1] = static_cast<std::uint8_t>(__builtin_ctz(by));
+    r.hi[0] = static_cast<std::uint8_t>(32 - __builtin_clz(bx) + 2);
+    r.hi[1] = static_cast<std::uint8_t>(32 - __builtin_clz(by) + 2);
     p = q;
   }
 }
@@ -78,10 +68,10 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   const std::size_t n = x.size();
   const Real inv_dx = 1 / dx;
   keys_.resize(n);
-  local_.resize(n);
+  bases_.resize(n);
 
   // Each thread takes a contiguous share of the particles: the key of each particle's block
-  // (truncation is the floor: x / dx >= 0.5) and its stencil base within the block, then the
+  // (truncation is the floor: x / dx >= 0.5) and a bit for its stencil base within the block per axis, then the
   // runs of equal keys in its share (long ones: the solver keeps particles sorted by block).
   // A run cut at a share boundary is two runs of one block, so the result does not depend on
   // the thread count.
@@ -94,14 +84,14 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     const std::size_t end = n * std::size_t(t + 1) / std::size_t(nt);
     for (std::size_t p = begin; p < end; ++p) {
       Vec3i block;
-      int local = 0;
+      unsigned bases = 0;
       for (int a = 0; a < 3; ++a) {
         const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
         block(a) = base >> kBlockBits;
-        local = (local << kBlockBits) | (base & (kBlockWidth - 1));
+        bases |= 1u << (4 * a + (base & (kBlockWidth - 1)));
       }
       keys_[p] = Key(block);
-      local_[p] = static_cast<std::uint8_t>(local);
+      bases_[p] = static_cast<std::uint16_t>(bases);
     }
     ScanRuns(begin, end, &runs_[std::size_t(t)]);
   }
@@ -114,10 +104,12 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
       std::int32_t& pb = pblock_of_slot_[slot];
       if (pb < 0) {
         pb = static_cast<std::int32_t>(particle_blocks_.size());
-        ParticleBlock fresh{block, 0, 0, {}, 0};
+        // Fields set in place: a whole struct built on the stack and copied stalls on
+        // store-to-load forwarding.
+        ParticleBlock& fresh = particle_blocks_.emplace_back();
+        fresh.coord = block;
         fresh.lo[0] = fresh.lo[1] = kScatterWidth;
         fresh.hi[0] = fresh.hi[1] = 0;
-        particle_blocks_.push_back(fresh);
       }
       ParticleBlock& b = particle_blocks_[pb];
       b.end += r.end - r.begin;  // count for now
@@ -140,9 +132,12 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   order_.resize(n);
   for (const std::vector<Run>& runs : runs_)
     for (const Run& r : runs) {
-      std::uint32_t* out = order_.data() + particle_blocks_[r.pblock].end;
-      for (std::uint32_t p = r.begin; p < r.end; ++p) *out++ = p;
-      particle_blocks_[r.pblock].end += r.end - r.begin;
+      // Locals, so the stores through `out` cannot alias the bounds.
+      const std::uint32_t begin = r.begin, end = r.end;
+      std::uint32_t& fill = particle_blocks_[r.pblock].end;
+      std::uint32_t* out = order_.data() + fill;
+      for (std::uint32_t p = begin; p < end; ++p) *out++ = p;
+      fill += end - begin;
     }
 
   // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each.

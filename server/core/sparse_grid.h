@@ -130,7 +130,9 @@ class SparseGrid {
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
   std::vector<Vec4> scatter_;                  // kScatterStride per particle block
   std::vector<std::int64_t> keys_;  // per particle: block key, scratch
-  std::vector<std::uint8_t> local_;  // per particle: stencil base within its block, x y z 2 bits each
+  // Per particle: bit 4 a + b set for stencil base b (0..3) within its block along axis a.
+  std::vector<std::uint16_t> bases_;
+  static_assert(kBlockWidth == 4, "bases_ packs 4 bits per axis");
   std::vector<std::vector<Run>> runs_;  // per OpenMP thread, in particle order; scratch
   mutable std::vector<std::pair<std::int64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
 };

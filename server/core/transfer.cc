@@ -10,6 +10,7 @@
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
+#include "core/grid_update.h"
 #include "core/node_row.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
@@ -224,7 +225,8 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
 
 }  // namespace
 
-ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid) {
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
+                             bool update_grid) {
   const auto& blocks = grid->particle_blocks();
   const auto& order = grid->order();
   Particles& ps = *particles;
@@ -268,6 +270,7 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
           AddRows<kBlockWidth>(&src[i0][j0][0], ni, nj, out);
       }
       for (int n = 0; n < kBlockNodes; ++n) Eigen::Map<Vec4, Eigen::Aligned16>(nodes[n].v) = sum[n];
+      if (update_grid) UpdateGridBlock(model, dt, grid->block_coord(slot), nodes);
     }
   }
   return fault;

@@ -32,7 +32,10 @@ struct ParticleFault {
 //   m_i  += w_ip m_p
 //   mv_i += w_ip (m_p v_p + (m_p C_p - (4 dt / dx^2) V0_p P(F_p) F_p^T) (x_i - x_p))
 // (seed 2.1, eq. 3-4). `grid` must have been rebuilt on the particles' current positions.
-ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid);
+// With `update_grid`, each block's sums then get the grid update (grid_update.h) while they
+// are in cache, so the nodes hold velocities as after UpdateGrid.
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
+                             bool update_grid = false);
 
 struct GridToParticleResult {
   Real max_speed = 0;  // m/s, largest |v_p| after the update
