@@ -8,7 +8,9 @@
 //   seed-anim  the whole 300-frame seed animation with 2 threads: total and mean per substep
 // Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
 //                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
-//                  [--seed-frames N] [--state-cache FILE]
+//                  [--seed-frames N] [--state-cache FILE] [--split]
+// By default the grid update runs inside P2G, as in the solver ("p2g+grid"); --split runs it
+// as its own stage so that P2G, grid update and G2P are timed apart.
 // --state-cache keeps the seed-late starting state in FILE (a checkpoint): written when FILE is
 // missing, read when present, so A/B runs of two builds skip the warm-up and start alike.
 // "all" runs every scenario but seed-anim.
@@ -44,6 +46,7 @@ struct Options {
   std::string scenes_dir = MPM_SCENES_DIR;
   int seed_frames = 60;  // frames run before measuring "seed-late"
   std::string state_cache;  // checkpoint of the seed-late start, reused when present
+  bool split = false;       // time the grid update as its own stage
 };
 
 double Median(std::vector<double> v) {
@@ -61,6 +64,7 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     omp_set_num_threads(threads);
     mpm::State state = setup.state;
     mpm::Workspace ws;
+    ws.fuse_grid_update = !opt.split;
     mpm::SortParticlesByBlock(setup.model, &state, &ws);  // as AdvanceFrame does per frame
     for (int i = 0; i < opt.warmup; ++i)
       if (mpm::Status s = mpm::Step(setup.model, dt, &state, &ws); !s.ok()) {
@@ -84,9 +88,10 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     const double ms = Median(total);
     std::printf(
         "%-8s threads=%d particles=%.0f blocks=%d pblocks=%zu  %.3f ms/substep  %.2f M particle-substeps/s"
-        "  [bin %.3f  p2g %.3f  grid %.3f  g2p %.3f ms]\n",
-        name, threads, n, ws.grid.num_blocks(), ws.grid.particle_blocks().size(), ms, n / (ms * 1e-3) / 1e6, Median(bin),
-        Median(p2g), Median(grid), Median(g2p));
+        "  [bin %.3f  %s %.3f  grid %.3f  g2p %.3f ms]\n",
+        name, threads, n, ws.grid.num_blocks(), ws.grid.particle_blocks().size(), ms,
+        n / (ms * 1e-3) / 1e6, Median(bin), opt.split ? "p2g" : "p2g+grid", Median(p2g),
+        Median(grid), Median(g2p));
     std::fflush(stdout);
   }
   return 0;
@@ -125,6 +130,7 @@ int main(int argc, char** argv) {
     else if (a == "--scenes") opt.scenes_dir = next();
     else if (a == "--seed-frames") opt.seed_frames = std::atoi(next().c_str());
     else if (a == "--state-cache") opt.state_cache = next();
+    else if (a == "--split") opt.split = true;
     else if (a == "--threads") {
       opt.threads.clear();
       std::stringstream s(next());
@@ -180,15 +186,16 @@ int main(int argc, char** argv) {
     load_seed(128, &seed);
     omp_set_num_threads(opt.threads.back());
     mpm::Workspace ws;
+    ws.fuse_grid_update = !opt.split;
     const auto t0 = std::chrono::steady_clock::now();
     for (int f = 0; f < 300; ++f)
       if (mpm::Status s = mpm::AdvanceFrame(seed.model, &seed.state, &ws); !s.ok()) return 1;
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("seed-anim threads=%d 300 frames, %lld substeps in %.1f s: %.3f ms/substep mean"
-                "  [bin %.3f  p2g %.3f  grid %.3f  g2p %.3f ms]\n",
+                "  [bin %.3f  %s %.3f  grid %.3f  g2p %.3f ms]\n",
                 opt.threads.back(), static_cast<long long>(seed.state.substep), secs,
                 1e3 * secs / double(seed.state.substep), 1e3 * ws.times.bin / ws.times.substeps,
-                1e3 * ws.times.p2g / ws.times.substeps, 1e3 * ws.times.grid / ws.times.substeps,
+                opt.split ? "p2g" : "p2g+grid", 1e3 * ws.times.p2g / ws.times.substeps, 1e3 * ws.times.grid / ws.times.substeps,
                 1e3 * ws.times.g2p / ws.times.substeps);
   }
   if (wants("dam")) {

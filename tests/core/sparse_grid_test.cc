@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <random>
 #include <set>
+#include <tuple>
+
+#include <omp.h>
 
 #include <gtest/gtest.h>
 
@@ -209,6 +212,88 @@ TEST(SparseGridTest, RebuildResetsBlocksThatEmptied) {
   EXPECT_EQ(grid.num_blocks(), 1);
   grid.Rebuild({Vec3(0.83f, 0.83f, 0.83f)}, Real(1) / 32);  // base 26: reaches block 7 too
   EXPECT_EQ(grid.num_blocks(), 8);
+}
+
+TEST(SparseGridTest, RowRangesAreExactlyTheRowsParticlesTouch) {
+  Particles ps = MixedParticles(15, 3000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  for (const auto& pb : grid.particle_blocks()) {
+    int lo[3] = {kScatterWidth, kScatterWidth, kScatterWidth}, hi[3] = {0, 0, 0};
+    for (std::uint32_t i = pb.begin; i < pb.end; ++i) {
+      const BSplineStencil s = QuadraticStencil(ps.x[grid.order()[i]] * 64.0f);
+      for (int a = 0; a < 3; ++a) {
+        const int local = s.base(a) - pb.coord(a) * kBlockWidth;  // stencil: local .. local + 2
+        lo[a] = std::min(lo[a], local);
+        hi[a] = std::max(hi[a], local + 3);
+      }
+    }
+    EXPECT_EQ(pb.lo[0], lo[0]);
+    EXPECT_EQ(pb.hi[0], hi[0]);
+    EXPECT_EQ(pb.lo[1], lo[1]);
+    EXPECT_EQ(pb.hi[1], hi[1]);
+    for (int a = 0; a < 3; ++a) EXPECT_EQ((pb.reach >> (2 - a)) & 1, hi[a] > kBlockWidth) << a;
+  }
+}
+
+TEST(SparseGridTest, RebuildIsTheSameForAnyThreadCount) {
+  // Unsorted particles: many short runs, some cut where the threads' shares meet.
+  Particles ps = MixedParticles(16, 4001);
+  SparseGrid one, many;
+  one.Configure(Vec3i::Constant(64));
+  many.Configure(Vec3i::Constant(64));
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  one.Rebuild(ps.x, Real(1) / 64);
+  omp_set_num_threads(3);
+  many.Rebuild(ps.x, Real(1) / 64);
+  omp_set_num_threads(threads);
+  ASSERT_EQ(one.num_blocks(), many.num_blocks());
+  ASSERT_EQ(one.particle_blocks().size(), many.particle_blocks().size());
+  EXPECT_EQ(one.order(), many.order());
+  for (std::size_t b = 0; b < one.particle_blocks().size(); ++b) {
+    const auto &x = one.particle_blocks()[b], &y = many.particle_blocks()[b];
+    EXPECT_EQ(x.coord, y.coord);
+    EXPECT_EQ(x.begin, y.begin);
+    EXPECT_EQ(x.end, y.end);
+    EXPECT_EQ(x.neighbor, y.neighbor);
+    EXPECT_EQ(x.reach, y.reach);
+    EXPECT_TRUE(x.lo[0] == y.lo[0] && x.lo[1] == y.lo[1] && x.hi[0] == y.hi[0] && x.hi[1] == y.hi[1]);
+  }
+}
+
+TEST(SparseGridTest, SpatialOrderSortsBlocksByCoordinateKeepingIndexOrderWithin) {
+  Particles ps = MixedParticles(17, 3000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  std::vector<std::uint32_t> order;
+  grid.SpatialOrder(&order);
+  ASSERT_EQ(order.size(), ps.size());
+  std::vector<std::uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);  // a permutation
+  auto block_of = [&](std::uint32_t p) {
+    const Vec3i b = (ps.x[p] * 64.0f - Vec3::Constant(0.5f)).array().floor().cast<int>() / kBlockWidth;
+    return std::make_tuple(b(0), b(1), b(2));
+  };
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const auto a = block_of(order[i - 1]), b = block_of(order[i]);
+    ASSERT_LE(a, b) << "at " << i;
+    if (a == b) {
+      EXPECT_LT(order[i - 1], order[i]);
+    }
+  }
+  // Re-binning the sorted particles numbers the blocks in that order.
+  Particles scratch;
+  ps.Permute(order, &scratch);
+  grid.Rebuild(ps.x, Real(1) / 64);
+  const auto& blocks = grid.particle_blocks();
+  for (std::size_t b = 1; b < blocks.size(); ++b) {
+    const Vec3i &p = blocks[b - 1].coord, &q = blocks[b].coord;
+    EXPECT_LT(std::make_tuple(p(0), p(1), p(2)), std::make_tuple(q(0), q(1), q(2)));
+  }
 }
 
 }  // namespace

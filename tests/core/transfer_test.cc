@@ -1,6 +1,7 @@
 // P2G and G2P: conservation and APIC exactness (Jiang et al. 2015: affine fields are exact).
 #include "core/transfer.h"
 
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -158,6 +159,39 @@ TEST(TransferTest, NonFiniteVelocityIsReportedWithLowestParticle) {
   // The NaN spreads to neighbours through the grid; the lowest index among them is reported.
   EXPECT_LE(r.fault.particle, 17u);
   EXPECT_STREQ(r.fault.what, "non-finite velocity");
+}
+
+TEST(TransferTest, FusedGridUpdateEqualsSeparateStageBitwise) {
+  // Fluid under compression and an elastic box near the floor walls, with gravity.
+  Model model = testing::WeightlessModel(32);
+  model.gravity = Vec3(0, -9.8f, 0);
+  // Materials 0 and 1: the seed's fluid and elastic (Model's defaults).
+  Particles ps;
+  testing::AddLatticeBox(Vec3(0.15f, 0.1f, 0.2f), Vec3(0.5f, 0.4f, 0.6f), 0.011f, 0, &ps);
+  testing::AddLatticeBox(Vec3(0.55f, 0.1f, 0.3f), Vec3(0.85f, 0.3f, 0.7f), 0.013f, 1, &ps);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.j[p] = 0.97f;
+    ps.v[p] = Vec3(0.3f, -1.2f, 0.1f);
+    ps.f[p] = Mat3::Identity() * 1.01f;
+  }
+  SparseGrid separate, fused;
+  for (SparseGrid* g : {&separate, &fused}) {
+    g->Configure(model.resolution);
+    g->Rebuild(ps.x, model.dx);
+  }
+  Particles a = ps, b = ps;
+  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &a, &separate).any());
+  UpdateGrid(model, 1e-4f, &separate);
+  ASSERT_FALSE(ParticleToGrid(model, 1e-4f, &b, &fused, /*update_grid=*/true).any());
+  ASSERT_EQ(separate.num_blocks(), fused.num_blocks());
+  bool moving = false;
+  for (int s = 0; s < separate.num_blocks(); ++s)
+    for (int n = 0; n < kBlockNodes; ++n) {
+      const GridNode &x = separate.block_nodes(s)[n], &y = fused.block_nodes(s)[n];
+      ASSERT_EQ(0, std::memcmp(&x, &y, sizeof x)) << "block " << s << " node " << n;
+      moving = moving || x.v[1] != 0;
+    }
+  EXPECT_TRUE(moving);
 }
 
 }  // namespace
