@@ -13,6 +13,3 @@ add_library(mpm_core
 target_include_directories(mpm_core PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(mpm_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE mpm_options)
 target_compile_definitions(mpm_core PUBLIC $<$<BOOL:${MPM_DOUBLE}>:MPM_DOUBLE>)
-# The transfer kernels (also built for AVX-512) and the grid update pass vectors between inlined helpers
-# (node_row.h); GCC's ABI note about such returns does not apply to inlined code.
-set_source_files_properties(transfer.cc grid_update.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)

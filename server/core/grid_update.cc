@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
-#include "core/node_row.h"
+#include "core/node_lanes.h"
 
 namespace mpm {
 
@@ -53,7 +52,7 @@ inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
 void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block, GridNode* nodes) {
   const Vec3 dv = dt * model.gravity;
   const NodeLanes dv_gravity{dv(0), dv(1), dv(2), 0};
-  constexpr RowLaneBits kOnes = ~RowLaneBits(0);
+  constexpr NodeLaneBit kOnes = ~NodeLaneBit(0);
   constexpr NodeLaneBits kXyz{kOnes, kOnes, kOnes, 0};
   const Vec3i n = model.resolution;
   const int bound = model.bound;
@@ -62,15 +61,14 @@ void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block, GridNode* 
   // through memory would defeat store-to-load forwarding). Nodes without mass get v = 0;
   // lane 3 keeps the mass.
   for (int i = 0; i < kBlockNodes; ++i) {
-    NodeLanes node;
-    std::memcpy(&node, nodes[i].v, sizeof node);
+    const NodeLanes node = LoadNode(nodes[i].v);
     const Real m = node[3];
     const bool empty = m <= 0;
     const Real inv_m = empty ? Real(0) : Real(1) / m;
     const NodeLanes v = node * inv_m + (empty ? NodeLanes{} : dv_gravity);
     const NodeLanes out = reinterpret_cast<NodeLanes>(
         (reinterpret_cast<NodeLaneBits>(v) & kXyz) | (reinterpret_cast<NodeLaneBits>(node) & ~kXyz));
-    std::memcpy(nodes[i].v, &out, sizeof out);
+    StoreNode(nodes[i].v, out);
   }
 
   // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,

@@ -156,7 +156,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
 
   // Capacity is kept across steps so pages are touched once.
   nodes_.resize(block_coords_.size() * kBlockNodes);
-  scatter_.resize(particle_blocks_.size() * kScatterStride);
+  scatter_.resize(particle_blocks_.size() * kScatterNodes);
 }
 
 void SparseGrid::SpatialOrder(std::vector<std::uint32_t>* order) const {

@@ -30,9 +30,6 @@ inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
 // the quadratic stencil.
 inline constexpr int kScatterWidth = kBlockWidth + 2;
 inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterWidth;
-// Nodes allocated per scatter buffer: 4 nodes of padding, because a z row is read and written
-// 4 nodes at a time (node_row.h) and the last row's window runs one node past the buffer.
-inline constexpr int kScatterStride = kScatterNodes + 4;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
 struct alignas(4 * sizeof(Real)) GridNode {
@@ -79,11 +76,10 @@ class SparseGrid {
   const std::vector<ParticleBlock>& particle_blocks() const { return particle_blocks_; }
   // Particle indices grouped by particle block (see ParticleBlock::begin/end).
   const std::vector<std::uint32_t>& order() const { return order_; }
-  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest,
-  // then padding up to kScatterStride.
-  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterStride; }
+  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest.
+  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterNodes; }
   const Vec4* scatter_buffer(int pb) const {
-    return scatter_.data() + std::size_t(pb) * kScatterStride;
+    return scatter_.data() + std::size_t(pb) * kScatterNodes;
   }
   // The particle blocks whose buffers overlap grid block `slot`: entry (a * 4 + b * 2 + c) is the
   // particle block at coord - (a, b, c), or -1.
@@ -128,7 +124,7 @@ class SparseGrid {
   std::vector<ParticleBlock> particle_blocks_;
   std::vector<std::uint32_t> order_;
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
-  std::vector<Vec4> scatter_;                  // kScatterStride per particle block
+  std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
   std::vector<std::int64_t> keys_;  // per particle: block key, scratch
   // Per particle: bit 4 a + b set for stencil base b (0..3) within its block along axis a.
   std::vector<std::uint16_t> bases_;

@@ -11,7 +11,7 @@
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
 #include "core/grid_update.h"
-#include "core/node_row.h"
+#include "core/node_lanes.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
 
@@ -158,8 +158,7 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   const Real runaway_speed = model.runaway_cells * dx / dt;
   const Vec3 lo = Vec3::Constant(dx);
   const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
-  alignas(64) Vec4 storage[kScatterStride];  // padded: see kScatterStride
-  LocalBuffer& local = *reinterpret_cast<LocalBuffer*>(storage);
+  alignas(64) LocalBuffer local;
   // Gather the velocities of the nodes this block's particles read, from each block they
   // reach (lane 3 carries the mass, unused).
   for (int nb = 0; nb < 8; ++nb) {
@@ -180,25 +179,26 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     const std::uint32_t p = order[oi];
     const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
     const Vec3i lb = LocalBase(s, pb.coord);
-    // Separable sums over z rows (node_row.h): v = sum w v_n and the first moments
-    // m_a = sum w v_n idx_a, so that sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
-    const NodeRow wk = NodeWeights3(s.w[2]);
-    NodeRow sum = {}, sum_i = {}, sum_j = {};
+    // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
+    // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
+    Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
     for (int i = 0; i < 3; ++i) {
-      NodeRow plane = {}, plane_j = {};
+      Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
       for (int j = 0; j < 3; ++j) {
-        const NodeRow t = (s.w[1][j] * wk) * ClearNode3(LoadRow(local[lb(0) + i][lb(1) + j][lb(2)].data()));
-        plane += t;
-        plane_j += Real(j) * t;
+        const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
+        const Vec4 w1 = s.w[2][1] * row[1];
+        const Vec4 w2 = s.w[2][2] * row[2];
+        const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
+        const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
+        bi_sum += s.w[1][j] * a;
+        bj += (s.w[1][j] * Real(j)) * a;
+        bk += s.w[1][j] * ak;
       }
-      sum += s.w[0][i] * plane;
-      sum_i += (s.w[0][i] * Real(i)) * plane;
-      sum_j += s.w[0][i] * plane_j;
+      v += s.w[0][i] * bi_sum;
+      m0 += (s.w[0][i] * Real(i)) * bi_sum;
+      m1 += s.w[0][i] * bj;
+      m2 += s.w[0][i] * bk;
     }
-    const Vec4 v = RowNode(sum, 0) + RowNode(sum, 1) + RowNode(sum, 2);
-    const Vec4 m0 = RowNode(sum_i, 0) + RowNode(sum_i, 1) + RowNode(sum_i, 2);
-    const Vec4 m1 = RowNode(sum_j, 0) + RowNode(sum_j, 1) + RowNode(sum_j, 2);
-    const Vec4 m2 = RowNode(sum, 1) + Real(2) * RowNode(sum, 2);
     const Vec3 vp = v.head<3>();
     Mat3 b;
     b.col(0) = m0.head<3>();

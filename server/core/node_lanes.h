@@ -1,0 +1,30 @@
+// One grid node (xyz, mass: 4 Reals) as a 4-lane GCC vector. Lanes built from scalars and
+// whole-node loads and stores stay in registers; an Eigen Vec4 assembled from a Vec3 and a
+// scalar, or written one lane at a time, goes through the stack, and the wide reload that
+// follows defeats store-to-load forwarding (a stall of some 20 cycles each time).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#include "core/types.h"
+
+namespace mpm {
+
+typedef Real NodeLanes __attribute__((vector_size(4 * sizeof(Real))));
+using NodeLaneBit = std::conditional_t<sizeof(Real) == 4, std::int32_t, std::int64_t>;
+typedef NodeLaneBit NodeLaneBits __attribute__((vector_size(4 * sizeof(Real))));
+
+// The node (4 Reals) at `p`, loaded and stored whole.
+inline NodeLanes LoadNode(const Real* p) {
+  NodeLanes n;
+  std::memcpy(&n, p, sizeof n);
+  return n;
+}
+inline void StoreNode(Real* p, const NodeLanes& n) { std::memcpy(p, &n, sizeof n); }
+
+// node += d for the node at `p`.
+inline void AddToNode(Real* p, const NodeLanes& d) { StoreNode(p, LoadNode(p) + d); }
+
+}  // namespace mpm
