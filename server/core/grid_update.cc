@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/hot_kernel.h"
 #include "core/node_lanes.h"
 
 namespace mpm {
@@ -49,26 +50,28 @@ inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
 
 }  // namespace
 
-void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block, GridNode* nodes) {
-  const Vec3 dv = dt * model.gravity;
-  const NodeLanes dv_gravity{dv(0), dv(1), dv(2), 0};
-  constexpr NodeLaneBit kOnes = ~NodeLaneBit(0);
-  constexpr NodeLaneBits kXyz{kOnes, kOnes, kOnes, 0};
+MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block,
+                                    GridNode* nodes) {
+  const Vec3 g = dt * model.gravity;
+  const NodeRow dv_gravity{g(0), g(1), g(2), 0, g(0), g(1), g(2), 0,
+                           g(0), g(1), g(2), 0, g(0), g(1), g(2), 0};
+  constexpr NodeLaneBit k1 = ~NodeLaneBit(0);
+  constexpr NodeRowBits kXyz{k1, k1, k1, 0, k1, k1, k1, 0, k1, k1, k1, 0, k1, k1, k1, 0};
+  constexpr NodeRowBits kMassLane{3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15};
   const Vec3i n = model.resolution;
   const int bound = model.bound;
 
-  // Momentum to velocity with gravity, without branches and in registers (a lane written
-  // through memory would defeat store-to-load forwarding). Nodes without mass get v = 0;
-  // lane 3 keeps the mass.
-  for (int i = 0; i < kBlockNodes; ++i) {
-    const NodeLanes node = LoadNode(nodes[i].v);
-    const Real m = node[3];
-    const bool empty = m <= 0;
-    const Real inv_m = empty ? Real(0) : Real(1) / m;
-    const NodeLanes v = node * inv_m + (empty ? NodeLanes{} : dv_gravity);
-    const NodeLanes out = reinterpret_cast<NodeLanes>(
-        (reinterpret_cast<NodeLaneBits>(v) & kXyz) | (reinterpret_cast<NodeLaneBits>(node) & ~kXyz));
-    StoreNode(nodes[i].v, out);
+  // Momentum to velocity with gravity, a z row (4 nodes) at a time without branches. Nodes
+  // without mass get v = 0 (their 1 / m is masked off); lane 3 keeps the mass.
+  for (int r = 0; r < kBlockWidth * kBlockWidth; ++r) {
+    Real* p = nodes[r * kBlockWidth].v;
+    const NodeRow row = LoadRow(p);
+    const NodeRow m = __builtin_shuffle(row, kMassLane);
+    const NodeRowBits has_mass = !(m <= Real(0));
+    const NodeRow v = row * (Real(1) / m) + dv_gravity;
+    const NodeRowBits out = (reinterpret_cast<NodeRowBits>(v) & has_mass & kXyz) |
+                            (reinterpret_cast<NodeRowBits>(row) & ~kXyz);
+    StoreRow(p, reinterpret_cast<NodeRow>(out));
   }
 
   // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,

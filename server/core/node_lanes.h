@@ -27,4 +27,22 @@ inline void StoreNode(Real* p, const NodeLanes& n) { std::memcpy(p, &n, sizeof n
 // node += d for the node at `p`.
 inline void AddToNode(Real* p, const NodeLanes& d) { StoreNode(p, LoadNode(p) + d); }
 
+// A z row of a grid block: kBlockWidth = 4 nodes, 16 lanes (one AVX-512 register, two AVX2).
+// Rows are always loaded and stored whole at the same addresses, so forwarding holds.
+typedef Real NodeRow __attribute__((vector_size(16 * sizeof(Real))));
+typedef NodeLaneBit NodeRowBits __attribute__((vector_size(16 * sizeof(Real))));
+
+inline NodeRow LoadRow(const Real* p) {
+  NodeRow r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+// The first two nodes of a row from `p`, the other two zero.
+inline NodeRow LoadHalfRow(const Real* p) {
+  NodeRow r = {};
+  std::memcpy(&r, p, sizeof r / 2);
+  return r;
+}
+inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
+
 }  // namespace mpm

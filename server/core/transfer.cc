@@ -11,17 +11,10 @@
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
 #include "core/grid_update.h"
+#include "core/hot_kernel.h"
 #include "core/node_lanes.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
-
-// The per-block kernels are also built for x86-64-v3 (AVX2, FMA) and chosen at load time, so
-// one portable binary (no -march=native) runs the fast path where the CPU has it.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(MPM_NO_CLONES)
-#define MPM_HOT_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
-#else
-#define MPM_HOT_KERNEL
-#endif
 
 namespace mpm {
 namespace {
@@ -63,17 +56,6 @@ inline void CopyRows(const GridNode* src, int ni, int nj, Vec4* dst) {
       const GridNode* row = src + NodeInBlock(i, j, 0);
       Vec4* out = dst + (i * kLocal + j) * kLocal;
       for (int k = 0; k < kCount; ++k) out[k] = Eigen::Map<const Vec4, Eigen::Aligned16>(row[k].v);
-    }
-}
-
-// Adds ni x nj rows of kCount local-buffer nodes starting at `src` into a block's nodes.
-template <int kCount>
-inline void AddRows(const Vec4* src, int ni, int nj, Vec4* sum) {
-  for (int i = 0; i < ni; ++i)
-    for (int j = 0; j < nj; ++j) {
-      const Vec4* row = src + (i * kLocal + j) * kLocal;
-      Vec4* out = sum + NodeInBlock(i, j, 0);
-      for (int k = 0; k < kCount; ++k) out[k] += row[k];
     }
 }
 
@@ -147,6 +129,36 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       }
     }
   }
+}
+
+// Pass 2 of P2G for grid block `slot`: the sum of the scatter buffers that overlap it, in the
+// fixed order of SparseGrid::sources, written to `nodes`. Sums run a z row (4 nodes) at a time.
+MPM_HOT_KERNEL void SumBlock(const std::vector<SparseGrid::ParticleBlock>& blocks,
+                             const SparseGrid& grid, int slot, GridNode* nodes) {
+  constexpr int kRows = kBlockWidth * kBlockWidth;  // row (i, j) holds nodes (i, j, 0..3)
+  NodeRow sum[kRows] = {};
+  const auto& sources = grid.sources(slot);
+  for (int n = 0; n < 8; ++n) {
+    if (sources[n] < 0) continue;
+    const SparseGrid::ParticleBlock& pb = blocks[sources[n]];
+    const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid.scatter_buffer(sources[n]));
+    // The source block sits one block lower along each axis whose offset bit is set; only
+    // its 2-node overhang reaches this block there (along z: the first half of each row).
+    int i0, j0;
+    const int ni = SharedRows(n >> 2, pb.lo[0], pb.hi[0], &i0);
+    const int nj = SharedRows((n >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
+    if (ni <= 0 || nj <= 0) continue;
+    const int di = i0 - (n >> 2) * kBlockWidth, dj = j0 - ((n >> 1) & 1) * kBlockWidth;
+    for (int i = 0; i < ni; ++i)
+      for (int j = 0; j < nj; ++j) {
+        NodeRow& out = sum[(di + i) * kBlockWidth + dj + j];
+        if (n & 1)
+          out += LoadHalfRow(src[i0 + i][j0 + j][kBlockWidth].data());
+        else
+          out += LoadRow(src[i0 + i][j0 + j][0].data());
+      }
+  }
+  for (int r = 0; r < kRows; ++r) StoreRow(nodes[r * kBlockWidth].v, sum[r]);
 }
 
 // G2P for the particles of one block; folds their speed and faults into `result`.
@@ -250,26 +262,7 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
 #pragma omp for schedule(dynamic, 4)
     for (int slot = 0; slot < num_blocks; ++slot) {
       GridNode* nodes = grid->block_nodes(slot);
-      Vec4 sum[kBlockNodes];
-      for (Vec4& n : sum) n.setZero();
-      const auto& sources = grid->sources(slot);
-      for (int n = 0; n < 8; ++n) {
-        if (sources[n] < 0) continue;
-        const SparseGrid::ParticleBlock& pb = blocks[sources[n]];
-        const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid->scatter_buffer(sources[n]));
-        // The source block sits one block lower along each axis whose offset bit is set; only
-        // its 2-node overhang reaches this block there.
-        int i0, j0;
-        const int ni = SharedRows(n >> 2, pb.lo[0], pb.hi[0], &i0);
-        const int nj = SharedRows((n >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
-        if (ni <= 0 || nj <= 0) continue;
-        Vec4* out = sum + NodeInBlock(i0 - (n >> 2) * kBlockWidth, j0 - ((n >> 1) & 1) * kBlockWidth, 0);
-        if (n & 1)
-          AddRows<kLocal - kBlockWidth>(&src[i0][j0][kBlockWidth], ni, nj, out);
-        else
-          AddRows<kBlockWidth>(&src[i0][j0][0], ni, nj, out);
-      }
-      for (int n = 0; n < kBlockNodes; ++n) Eigen::Map<Vec4, Eigen::Aligned16>(nodes[n].v) = sum[n];
+      SumBlock(blocks, *grid, slot, nodes);
       if (update_grid) UpdateGridBlock(model, dt, grid->block_coord(slot), nodes);
     }
   }
