@@ -8,36 +8,14 @@
 
 namespace mpm {
 
-void ApplyWall(const Wall& wall, const Vec3& normal, Vec3* v) {
-  if (wall.behavior == WallBehavior::kSticky) {
-    v->setZero();
-    return;
-  }
-  const Real vn = normal.dot(*v);
-  if (wall.behavior == WallBehavior::kSeparate && vn >= 0) return;
-  Vec3 vt = *v - vn * normal;
-  if (wall.friction > 0) {
-    const Real vt_norm = vt.norm();
-    const Real scale = vt_norm > 0 ? std::max(Real(0), 1 - wall.friction * std::abs(vn) / vt_norm)
-                                   : Real(0);
-    vt *= scale;
-  }
-  *v = vt;
-}
-
-namespace {
-
-// ApplyWall for the normal sign * e_axis on a node velocity; the same arithmetic, since
-// removing the normal component of v just zeroes v[axis]. A node without mass has v = 0 and
-// stays so under every wall.
-inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
+void ApplyWall(const Wall& wall, int axis, Real sign, Real v[3]) {
   if (wall.behavior == WallBehavior::kSticky) {
     v[0] = v[1] = v[2] = 0;
     return;
   }
   const Real vn = sign * v[axis];
   if (wall.behavior == WallBehavior::kSeparate && vn >= 0) return;
-  v[axis] = 0;
+  v[axis] = 0;  // v - (n.v) n for n = sign e_axis
   if (wall.friction > 0) {
     const Real vt_norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     const Real scale = vt_norm > 0 ? std::max(Real(0), 1 - wall.friction * std::abs(vn) / vt_norm)
@@ -47,8 +25,6 @@ inline void ApplyAxisWall(const Wall& wall, int axis, Real sign, Real v[3]) {
     v[2] *= scale;
   }
 }
-
-}  // namespace
 
 MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block,
                                     GridNode* nodes) {
@@ -91,7 +67,7 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
       for (int i = lo[0]; i < hi[0]; ++i)
         for (int j = lo[1]; j < hi[1]; ++j)
           for (int k = lo[2]; k < hi[2]; ++k)
-            ApplyAxisWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
+            ApplyWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
     }
 }
 

@@ -6,12 +6,12 @@
 
 namespace mpm {
 
-// Applies one wall to a node velocity `v` (m/s). `normal` is the wall's unit normal pointing into
-// the domain. kSeparate is the seed's v - n min(n.v, 0) (seed 2.2, eq. 6); kSlip removes the
-// normal component whatever its sign; kSticky zeroes v. When a normal component is removed,
-// Coulomb friction reduces the tangential speed by friction * |removed normal speed|, never past
-// zero.
-void ApplyWall(const Wall& wall, const Vec3& normal, Vec3* v);
+// Applies one wall to a node velocity `v` (m/s, 3 Reals). The wall's unit normal, pointing into
+// the domain, is n = sign e_axis (sign +1 or -1). kSeparate is the seed's v - n min(n.v, 0)
+// (seed 2.2, eq. 6); kSlip removes the normal component whatever its sign; kSticky zeroes v.
+// When a normal component is removed, Coulomb friction reduces the tangential speed by
+// friction * |removed normal speed|, never past zero. A zero v stays zero under every wall.
+void ApplyWall(const Wall& wall, int axis, Real sign, Real v[3]);
 
 // For every allocated node with mass: v = mv / m + dt g (seed 2.2 (1)); nodes within
 // model.bound cells of a face then get that face's wall (corner nodes get each of theirs, in

@@ -14,7 +14,6 @@ namespace mpm {
 
 typedef Real NodeLanes __attribute__((vector_size(4 * sizeof(Real))));
 using NodeLaneBit = std::conditional_t<sizeof(Real) == 4, std::int32_t, std::int64_t>;
-typedef NodeLaneBit NodeLaneBits __attribute__((vector_size(4 * sizeof(Real))));
 
 // The node (4 Reals) at `p`, loaded and stored whole.
 inline NodeLanes LoadNode(const Real* p) {

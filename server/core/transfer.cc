@@ -30,8 +30,6 @@ constexpr int kLocal = kScatterWidth;
 // (momentum or velocity xyz, mass) per node of a particle block's neighbourhood.
 using LocalBuffer = Vec4[kLocal][kLocal][kLocal];
 
-inline Vec4 Extend(const Vec3& v, Real w) { return Vec4(v(0), v(1), v(2), w); }
-
 // Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
 inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
   return s.base - block * kBlockWidth;

@@ -14,14 +14,13 @@ namespace mpm {
 namespace {
 
 constexpr double kTol = 1e-6;
-const Vec3 kUp(0, 1, 0);  // normal of the floor, pointing into the domain
 
 Vec3 AfterWall(WallBehavior behavior, Real friction, const Vec3& v) {
   Wall wall;
   wall.behavior = behavior;
   wall.friction = friction;
   Vec3 out = v;
-  ApplyWall(wall, kUp, &out);
+  ApplyWall(wall, /*axis=*/1, /*sign=*/1, out.data());  // the floor: normal +y
   return out;
 }
 

@@ -61,9 +61,9 @@ void DenseReferenceStep(const Model& model, double dt, Particles* ps) {
         Vec3 v = (g.head<3>() / g(3) + dt * model.gravity.cast<double>()).cast<Real>();
         const Vec3i idx(i, j, k);
         for (int a = 0; a < 3; ++a) {
-          if (idx(a) < model.bound) ApplyWall(model.walls[2 * a], Vec3::Unit(a), &v);
+          if (idx(a) < model.bound) ApplyWall(model.walls[2 * a], a, 1, v.data());
           if (idx(a) > model.resolution(a) - model.bound)
-            ApplyWall(model.walls[2 * a + 1], -Vec3::Unit(a), &v);
+            ApplyWall(model.walls[2 * a + 1], a, -1, v.data());
         }
         g.head<3>() = v.cast<double>();
       }
