@@ -83,9 +83,13 @@ double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed) {
 
 void SortParticlesByBlock(const Model& model, State* state, Workspace* ws) {
   ws->grid.Configure(model.resolution);
+  // Binned in index order, so the sort depends on the state alone (a run resumed from a
+  // checkpoint sorts alike); after the permutation, index order is block order.
+  ws->grid.ResetOrder();
   ws->grid.Rebuild(state->particles.x, model.dx);
   ws->grid.SpatialOrder(&ws->sort_order);
   state->particles.Permute(ws->sort_order, &ws->sort_scratch);
+  ws->grid.ResetOrder();
 }
 
 Status AdvanceFrame(const Model& model, State* state, Workspace* ws, const CancelFn& cancelled) {

@@ -14,6 +14,7 @@ void SparseGrid::Configure(const Vec3i& resolution) {
   for (int a = 0; a < 3; ++a) blocks_(a) = (resolution(a) >> kBlockBits) + 2;
   slot_of_key_.assign(std::size_t(blocks_.prod()), -1);
   block_coords_.clear();
+  reuse_order_ = false;
 }
 
 int SparseGrid::AddBlock(const Vec3i& block) {
@@ -34,26 +35,29 @@ int SparseGrid::FindBlock(const Vec3i& node) const {
   return slot_of_key_[Key(b)];
 }
 
+void SparseGrid::ResetOrder() { reuse_order_ = false; }
+
 void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
   runs->clear();
-  for (std::size_t p = begin; p < end;) {
-    const std::int64_t key = keys_[p];
+  for (std::size_t i = begin; i < end;) {
+    const std::int64_t key = keys_[i];
     unsigned bases = 0;
-    std::size_t q = p;
+    std::size_t q = i;
     for (; q < end && keys_[q] == key; ++q) bases |= bases_[q];
     // Stencil bases b within the block touch buffer nodes [b, b + 3); the +1 neighbour is
     // reached when b + 3 > kBlockWidth, i.e. b >= 2.
     const unsigned bx = bases & 15, by = (bases >> 4) & 15, bz = bases >> 8;
     Run& r = runs->emplace_back();
-    r.begin = static_cast<std::uint32_t>(p);
+    r.begin = static_cast<std::uint32_t>(i);
     r.end = static_cast<std::uint32_t>(q);
     r.pblock = -1;
+    r.coord = Decode(key);
     r.reach = static_cast<std::uint8_t>((bx > 3) << 2 | (by > 3) << 1 | (bz > 3));
     r.lo[0] = static_cast<std::uint8_t>(__builtin_ctz(bx));
     r.lo[1] = static_cast<std::uint8_t>(__builtin_ctz(by));
     r.hi[0] = static_cast<std::uint8_t>(32 - __builtin_clz(bx) + 2);
     r.hi[1] = static_cast<std::uint8_t>(32 - __builtin_clz(by) + 2);
-    p = q;
+    i = q;
   }
 }
 
@@ -69,12 +73,20 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   const Real inv_dx = 1 / dx;
   keys_.resize(n);
   bases_.resize(n);
+  // Visit the particles in the previous binning's order: grouped by block, so runs of one
+  // block are long (only particles that changed block break them). Index order at first.
+  if (reuse_order_ && order_.size() == n) {
+    visit_.swap(order_);
+  } else {
+    visit_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) visit_[i] = static_cast<std::uint32_t>(i);
+  }
+  reuse_order_ = true;
 
-  // Each thread takes a contiguous share of the particles: the key of each particle's block
-  // (truncation is the floor: x / dx >= 0.5) and a bit for its stencil base within the block per axis, then the
-  // runs of equal keys in its share (long ones: the solver keeps particles sorted by block).
-  // A run cut at a share boundary is two runs of one block, so the result does not depend on
-  // the thread count.
+  // Each thread takes a contiguous share of the visit order: the key of each particle's block
+  // (truncation is the floor: x / dx >= 0.5) and a bit for its stencil base within the block
+  // per axis, then the runs of equal keys in its share. A run cut at a share boundary is two
+  // runs of one block, so the result does not depend on the thread count.
 #pragma omp parallel
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -82,32 +94,32 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     runs_.resize(std::size_t(nt));
     const std::size_t begin = n * std::size_t(t) / std::size_t(nt);
     const std::size_t end = n * std::size_t(t + 1) / std::size_t(nt);
-    for (std::size_t p = begin; p < end; ++p) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3& xp = x[visit_[i]];
       Vec3i block;
       unsigned bases = 0;
       for (int a = 0; a < 3; ++a) {
-        const int base = static_cast<int>(x[p](a) * inv_dx - Real(0.5));
+        const int base = static_cast<int>(xp(a) * inv_dx - Real(0.5));
         block(a) = base >> kBlockBits;
         bases |= 1u << (4 * a + (base & (kBlockWidth - 1)));
       }
-      keys_[p] = Key(block);
-      bases_[p] = static_cast<std::uint16_t>(bases);
+      keys_[i] = Key(block);
+      bases_[i] = static_cast<std::uint16_t>(bases);
     }
     ScanRuns(begin, end, &runs_[std::size_t(t)]);
   }
 
-  // Runs in particle order, each assigned to its block, numbering blocks on first sight.
+  // Runs in visit order, each assigned to its block, numbering blocks on first sight.
   for (std::vector<Run>& runs : runs_) {
     for (Run& r : runs) {
-      const Vec3i block = Decode(keys_[r.begin]);
-      const int slot = AddBlock(block);
+      const int slot = AddBlock(r.coord);
       std::int32_t& pb = pblock_of_slot_[slot];
       if (pb < 0) {
         pb = static_cast<std::int32_t>(particle_blocks_.size());
         // Fields set in place: a whole struct built on the stack and copied stalls on
         // store-to-load forwarding.
         ParticleBlock& fresh = particle_blocks_.emplace_back();
-        fresh.coord = block;
+        fresh.coord = r.coord;
         fresh.lo[0] = fresh.lo[1] = kScatterWidth;
         fresh.hi[0] = fresh.hi[1] = 0;
       }
@@ -122,7 +134,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     }
   }
 
-  // Counts to ranges, then a stable counting sort of particle indices, one run at a time.
+  // Counts to ranges, then a stable counting sort of the visit order, one run at a time.
   std::uint32_t offset = 0;
   for (ParticleBlock& pb : particle_blocks_) {
     const std::uint32_t count = pb.end;
@@ -135,8 +147,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
       // Locals, so the stores through `out` cannot alias the bounds.
       const std::uint32_t begin = r.begin, end = r.end;
       std::uint32_t& fill = particle_blocks_[r.pblock].end;
-      std::uint32_t* out = order_.data() + fill;
-      for (std::uint32_t p = begin; p < end; ++p) *out++ = p;
+      std::copy(visit_.data() + begin, visit_.data() + end, order_.data() + fill);
       fill += end - begin;
     }
 

@@ -7,8 +7,11 @@
 // table over the domain's blocks (4 bytes per 64 nodes) whose used entries are reset each step,
 // so a larger domain costs memory for the table only, not time.
 //
-// Particle blocks are numbered in order of first appearance in particle order, and particles
-// within a block keep their index order, so binning is deterministic. P2G runs in two parallel
+// Rebuild visits the particles in the order of the previous Rebuild (index order after
+// Configure or ResetOrder): particle blocks are numbered in order of first appearance in that
+// visit order, and particles within a block keep their visit order, so binning is
+// deterministic. Particles rarely change block between substeps, so the previous order keeps
+// each block's particles together and binning costs a pass over long runs. P2G runs in two parallel
 // passes without atomics: each particle block scatters into a buffer of its own (6x6x6 nodes),
 // then each grid block sums the buffers of the (up to) eight particle blocks that overlap it,
 // always in the same order, so the sums are bitwise identical for any thread count.
@@ -66,9 +69,13 @@ class SparseGrid {
   // 0.5 <= x / dx < resolution - 0.5 per axis so that its whole stencil lies on the grid.
   // Node and scatter buffer contents are left undefined (P2G overwrites them).
   void Rebuild(const std::vector<Vec3>& x, Real dx);
+  // Makes the next Rebuild visit particles in index order. Call it when particle indices
+  // change meaning (a permutation, a new particle set), and wherever a run must not depend
+  // on earlier steps (the solver does at each frame start, so a resumed run matches).
+  void ResetOrder();
 
   // Particle indices grouped by block with the blocks in order of their coordinates (x, then
-  // y, then z), each block's particles in index order. Sorting particles this way (the solver
+  // y, then z), each block's particles in visit order. Sorting particles this way (the solver
   // does at each frame) numbers blocks in space order, so blocks that share nodes sit close
   // in memory and are visited close in time.
   void SpatialOrder(std::vector<std::uint32_t>* order) const;
@@ -107,12 +114,13 @@ class SparseGrid {
   }
   int AddBlock(const Vec3i& block);
 
-  struct Run {  // particles [begin, end) all in particle block `pblock`
+  struct Run {  // visit_[begin, end) all in particle block `pblock`, at block `coord`
     std::uint32_t begin, end;
     std::int32_t pblock;
+    Vec3i coord;
     std::uint8_t reach, lo[2], hi[2];  // as in ParticleBlock, over this run
   };
-  // Appends the runs of equal keys among particles [begin, end) to `runs` (cleared first).
+  // Appends the runs of equal keys among visit_[begin, end) to `runs` (cleared first).
   void ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const;
 
   Vec3i resolution_{0, 0, 0};
@@ -123,10 +131,13 @@ class SparseGrid {
   std::vector<GridNode> nodes_;           // kBlockNodes per grid slot
   std::vector<ParticleBlock> particle_blocks_;
   std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> visit_;  // the order Rebuild visits particles in; scratch
+  bool reuse_order_ = false;          // visit in the previous order_ (see ResetOrder)
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
   std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
-  std::vector<std::int64_t> keys_;  // per particle: block key, scratch
-  // Per particle: bit 4 a + b set for stencil base b (0..3) within its block along axis a.
+  std::vector<std::int64_t> keys_;  // per visited particle: block key, scratch
+  // Per visited particle: bit 4 a + b set for stencil base b (0..3) within its block along
+  // axis a.
   std::vector<std::uint16_t> bases_;
   static_assert(kBlockWidth == 4, "bases_ packs 4 bits per axis");
   std::vector<std::vector<Run>> runs_;  // per OpenMP thread, in particle order; scratch

@@ -244,10 +244,15 @@ TEST(SparseGridTest, RebuildIsTheSameForAnyThreadCount) {
   one.Configure(Vec3i::Constant(64));
   many.Configure(Vec3i::Constant(64));
   const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  one.Rebuild(ps.x, Real(1) / 64);
-  omp_set_num_threads(3);
-  many.Rebuild(ps.x, Real(1) / 64);
+  // Twice, the second time after a move, so the visit in the previous order is covered too.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1)
+      for (auto& x : ps.x) x = (x + Vec3(0.011f, -0.007f, 0.003f)).cwiseMax(0.05f).cwiseMin(0.95f);
+    omp_set_num_threads(1);
+    one.Rebuild(ps.x, Real(1) / 64);
+    omp_set_num_threads(3);
+    many.Rebuild(ps.x, Real(1) / 64);
+  }
   omp_set_num_threads(threads);
   ASSERT_EQ(one.num_blocks(), many.num_blocks());
   ASSERT_EQ(one.particle_blocks().size(), many.particle_blocks().size());
@@ -261,6 +266,45 @@ TEST(SparseGridTest, RebuildIsTheSameForAnyThreadCount) {
     EXPECT_EQ(x.reach, y.reach);
     EXPECT_TRUE(x.lo[0] == y.lo[0] && x.lo[1] == y.lo[1] && x.hi[0] == y.hi[0] && x.hi[1] == y.hi[1]);
   }
+}
+
+// A second Rebuild visits the particles in the first one's order: blocks are numbered by first
+// appearance in it and keep its order within; ResetOrder brings back index order.
+TEST(SparseGridTest, RebuildVisitsParticlesInThePreviousOrder) {
+  Particles ps = MixedParticles(18, 3000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  const std::vector<std::uint32_t> previous = grid.order();
+  for (std::size_t p = 0; p < ps.size(); ++p)  // some particles change block
+    ps.x[p](p % 3) = std::clamp(ps.x[p](p % 3) + (p % 5 == 0 ? 0.03f : 0.001f), 0.05f, 0.95f);
+  grid.Rebuild(ps.x, Real(1) / 64);
+  std::vector<int> rank(ps.size());
+  for (std::size_t i = 0; i < previous.size(); ++i) rank[previous[i]] = int(i);
+  std::vector<int> seen(ps.size(), 0);
+  int first_of_last_block = -1;
+  for (const auto& pb : grid.particle_blocks()) {
+    ASSERT_LT(pb.begin, pb.end);
+    // Blocks in order of their first particle in the previous order.
+    EXPECT_LT(first_of_last_block, rank[grid.order()[pb.begin]]);
+    first_of_last_block = rank[grid.order()[pb.begin]];
+    for (std::uint32_t i = pb.begin; i < pb.end; ++i) {
+      const std::uint32_t p = grid.order()[i];
+      ++seen[p];
+      if (i > pb.begin) EXPECT_LT(rank[grid.order()[i - 1]], rank[p]);
+      for (int a = 0; a < 3; ++a)
+        EXPECT_EQ(int(std::floor(ps.x[p](a) * 64 - 0.5f)) >> kBlockBits, pb.coord(a));
+    }
+  }
+  for (int s : seen) ASSERT_EQ(s, 1);
+
+  SparseGrid fresh;
+  fresh.Configure(Vec3i::Constant(64));
+  fresh.Rebuild(ps.x, Real(1) / 64);
+  EXPECT_NE(grid.order(), fresh.order());
+  grid.ResetOrder();
+  grid.Rebuild(ps.x, Real(1) / 64);
+  EXPECT_EQ(grid.order(), fresh.order());
 }
 
 TEST(SparseGridTest, SpatialOrderSortsBlocksByCoordinateKeepingIndexOrderWithin) {
@@ -288,6 +332,7 @@ TEST(SparseGridTest, SpatialOrderSortsBlocksByCoordinateKeepingIndexOrderWithin)
   // Re-binning the sorted particles numbers the blocks in that order.
   Particles scratch;
   ps.Permute(order, &scratch);
+  grid.ResetOrder();  // indices changed meaning
   grid.Rebuild(ps.x, Real(1) / 64);
   const auto& blocks = grid.particle_blocks();
   for (std::size_t b = 1; b < blocks.size(); ++b) {
