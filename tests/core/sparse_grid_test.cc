@@ -291,7 +291,9 @@ TEST(SparseGridTest, RebuildVisitsParticlesInThePreviousOrder) {
     for (std::uint32_t i = pb.begin; i < pb.end; ++i) {
       const std::uint32_t p = grid.order()[i];
       ++seen[p];
-      if (i > pb.begin) EXPECT_LT(rank[grid.order()[i - 1]], rank[p]);
+      if (i > pb.begin) {
+        EXPECT_LT(rank[grid.order()[i - 1]], rank[p]);
+      }
       for (int a = 0; a < 3; ++a)
         EXPECT_EQ(int(std::floor(ps.x[p](a) * 64 - 0.5f)) >> kBlockBits, pb.coord(a));
     }
