@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/cache_aligned.h"
 #include "core/types.h"
 
 namespace mpm {
@@ -32,7 +33,10 @@ inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
 // Nodes per edge of a particle block's scatter buffer: the block plus the 2-node overhang of
 // the quadratic stencil.
 inline constexpr int kScatterWidth = kBlockWidth + 2;
-inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterWidth;
+// Buffer rows along z are padded to kScatterPitch nodes (128 bytes in float): rows start on a
+// cache line, so 4-node row loads never straddle two.
+inline constexpr int kScatterPitch = 2 * kBlockWidth;
+inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterPitch;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
 struct alignas(4 * sizeof(Real)) GridNode {
@@ -128,13 +132,13 @@ class SparseGrid {
   std::vector<std::int32_t> slot_of_key_; // dense table: grid block slot or -1
   std::vector<std::int32_t> pblock_of_slot_;  // grid slot -> particle block index or -1
   std::vector<Vec3i> block_coords_;       // per grid slot
-  std::vector<GridNode> nodes_;           // kBlockNodes per grid slot
+  CacheAlignedVector<GridNode> nodes_;    // kBlockNodes per grid slot
   std::vector<ParticleBlock> particle_blocks_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> visit_;  // the order Rebuild visits particles in; scratch
   bool reuse_order_ = false;          // visit in the previous order_ (see ResetOrder)
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
-  std::vector<Vec4> scatter_;                  // kScatterNodes per particle block
+  CacheAlignedVector<Vec4> scatter_;           // kScatterNodes per particle block
   std::vector<std::int64_t> keys_;  // per visited particle: block key, scratch
   // Per visited particle: bit 4 a + b set for stencil base b (0..3) within its block along
   // axis a.

@@ -28,7 +28,9 @@ constexpr int kBlocksPerChunk = 16;
 constexpr int kLocal = kScatterWidth;
 
 // (momentum or velocity xyz, mass) per node of a particle block's neighbourhood.
-using LocalBuffer = Vec4[kLocal][kLocal][kLocal];
+using LocalBuffer = Vec4[kLocal][kLocal][kScatterPitch];
+// G2P's gathered velocities, unpadded: the per-particle loads are single nodes.
+using GatherBuffer = Vec4[kLocal][kLocal][kLocal];
 
 // Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
 inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
@@ -168,7 +170,7 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   const Real runaway_speed = model.runaway_cells * dx / dt;
   const Vec3 lo = Vec3::Constant(dx);
   const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
-  alignas(64) LocalBuffer local;
+  alignas(64) GatherBuffer local;
   // Gather the velocities of the nodes this block's particles read, from each block they
   // reach (lane 3 carries the mass, unused).
   for (int nb = 0; nb < 8; ++nb) {
