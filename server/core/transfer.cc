@@ -64,19 +64,24 @@ inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat
                                 Real j) {
   if (mat.type == MaterialType::kFluid) return fluid::KirchhoffStress(mat.bulk_modulus, j);
   *f = (Mat3::Identity() + dt * c) * *f;
-  // Elastic particles need only the polar rotation R = U V^T: Newton's iteration is far
-  // cheaper than an SVD, which remains the fallback for inverted or degenerate F.
-  if (Mat3 r; mat.type == MaterialType::kElastic && PolarRotation(*f, &r))
-    return corotated::KirchhoffStressFromRotation(*f, r, f->determinant(), mat.Mu(), mat.Lambda());
-  Mat3 u, v;
-  Vec3 sigma;
-  Svd3(*f, &u, &sigma, &v);
   Real mu = mat.Mu(), lambda = mat.Lambda();
+  // Hardening uses the Jp of the previous step, as the seed does.
   if (mat.type == MaterialType::kSnow) {
-    // Hardening uses the Jp of the previous step, as the seed does.
     const Real h = snow::Hardening(mat.hardening, *jp);
     mu *= h;
     lambda *= h;
+  }
+  // Elastic particles, and snow whose singular values the clamp would leave as they are (F and
+  // Jp then stay), need only the polar rotation R = U V^T: Newton's iteration is far cheaper
+  // than an SVD, which remains the fallback for inverted or degenerate F.
+  if (Mat3 r; (mat.type == MaterialType::kElastic ||
+               snow::InsideElasticBand(*f, mat.theta_c, mat.theta_s)) &&
+              PolarRotation(*f, &r))
+    return corotated::KirchhoffStressFromRotation(*f, r, f->determinant(), mu, lambda);
+  Mat3 u, v;
+  Vec3 sigma;
+  Svd3(*f, &u, &sigma, &v);
+  if (mat.type == MaterialType::kSnow) {
     *jp = snow::ProjectPlasticity(&sigma, *jp, mat.theta_c, mat.theta_s);
     *f = u * sigma.asDiagonal() * v.transpose();
   }

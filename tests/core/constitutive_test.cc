@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
@@ -139,6 +140,42 @@ TEST(SnowPlasticity, LeavesValuesInsideTheBandUntouched) {
   const Real jp = Real(0.8);
   EXPECT_EQ(snow::ProjectPlasticity(&sigma, jp, Real(2.5e-2), Real(4.5e-3)), jp);
   EXPECT_EQ(sigma, inside);
+}
+
+TEST(SnowPlasticity, ElasticBandTestAgreesWithTheSvd) {
+  const Real theta_c = Real(2.5e-2), theta_s = Real(4.5e-3);
+  const Mat3 r = SomeRotation();
+  const Mat3 q = Eigen::AngleAxis<Real>(Real(-1.1), Vec3(3, -1, 2).normalized()).toRotationMatrix();
+  auto f = [&](Real a, Real b, Real c) { return Mat3(r * Vec3(a, b, c).asDiagonal() * q); };
+  EXPECT_TRUE(snow::InsideElasticBand(Mat3::Identity(), theta_c, theta_s));
+  EXPECT_TRUE(snow::InsideElasticBand(f(1.003f, 0.99f, 0.98f), theta_c, theta_s));
+  EXPECT_FALSE(snow::InsideElasticBand(f(1.006f, 1, 1), theta_c, theta_s));  // above 1 + theta_s
+  EXPECT_FALSE(snow::InsideElasticBand(f(1, 1, 0.97f), theta_c, theta_s));   // below 1 - theta_c
+  EXPECT_FALSE(snow::InsideElasticBand(f(1, 1, -1), theta_c, theta_s));      // a reflection
+
+  // Random F with singular values around the band: true only where the SVD's values are all
+  // inside, and always where they are inside by more than 1e-5.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> s(Real(0.96), Real(1.01)), angle(-3, 3), axis(-1, 1);
+  int inside = 0, said_inside = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Mat3 a = Eigen::AngleAxis<Real>(angle(rng), Vec3(axis(rng), axis(rng), 1).normalized())
+                       .toRotationMatrix();
+    const Mat3 b = Eigen::AngleAxis<Real>(angle(rng), Vec3(1, axis(rng), axis(rng)).normalized())
+                       .toRotationMatrix();
+    const Mat3 m = a * Vec3(s(rng), s(rng), s(rng)).asDiagonal() * b;
+    const Svd3Result<Real> svd = Svd3(m);
+    auto within = [&](Real margin) {
+      return svd.sigma.minCoeff() > 1 - theta_c + margin && svd.sigma.maxCoeff() < 1 + theta_s - margin;
+    };
+    const bool said = snow::InsideElasticBand(m, theta_c, theta_s);
+    ASSERT_FALSE(said && !within(0)) << "sigma " << svd.sigma.transpose();
+    ASSERT_FALSE(!said && within(Real(1e-5))) << "sigma " << svd.sigma.transpose();
+    inside += within(0);
+    said_inside += said;
+  }
+  EXPECT_GT(inside, 1000);
+  EXPECT_LE(inside - said_inside, 20);
 }
 
 }  // namespace

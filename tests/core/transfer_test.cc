@@ -4,10 +4,12 @@
 #include <cstring>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "core/grid_update.h"
 #include "core/sparse_grid.h"
+#include "core/svd3.h"
 #include "test_particles.h"
 
 namespace mpm {
@@ -159,6 +161,33 @@ TEST(TransferTest, NonFiniteVelocityIsReportedWithLowestParticle) {
   // The NaN spreads to neighbours through the grid; the lowest index among them is reported.
   EXPECT_LE(r.fault.particle, 17u);
   EXPECT_STREQ(r.fault.what, "non-finite velocity");
+}
+
+// Snow whose singular values lie inside the clamp band [1 - theta_c, 1 + theta_s] keeps F and
+// Jp as they are (no SVD is spent on it); outside the band the clamp moves the excess into Jp.
+TEST(TransferTest, SnowInsideTheBandKeepsFAndJpOutsideIsClamped) {
+  const Model model = testing::WeightlessModel(32);
+  const Material& snow = model.materials[2];
+  ASSERT_EQ(snow.type, MaterialType::kSnow);
+  Particles ps;
+  const Real m = 1e-5f;
+  ps.Add(Vec3(0.4f, 0.4f, 0.4f), Vec3::Zero(), m, m, 2, 0);
+  ps.Add(Vec3(0.6f, 0.6f, 0.6f), Vec3::Zero(), m, m, 2, 0);
+  const Mat3 r = Eigen::AngleAxis<Real>(Real(0.7), Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const Mat3 inside = r * Vec3(1.002f, 0.99f, 0.98f).asDiagonal();
+  ps.f[0] = inside;
+  ps.f[1] = r * Vec3(1.02f, 1, 1).asDiagonal();
+  ps.jp[0] = ps.jp[1] = Real(0.9);  // C = 0: F is not advanced, only projected
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, Real(1e-4), &ps, &grid).any());
+  EXPECT_EQ(ps.f[0], inside);
+  EXPECT_EQ(ps.jp[0], Real(0.9));
+  const Svd3Result<Real> clamped = Svd3(ps.f[1]);
+  EXPECT_NEAR(clamped.sigma(0), 1 + snow.theta_s, 1e-6);
+  EXPECT_NEAR(clamped.sigma(2), 1, 1e-6);
+  EXPECT_NEAR(ps.jp[1], 0.9 * 1.02 / (1 + double(snow.theta_s)), 1e-6);
 }
 
 TEST(TransferTest, FusedGridUpdateEqualsSeparateStageBitwise) {
