@@ -36,11 +36,13 @@ inline NodeRow LoadRow(const Real* p) {
   std::memcpy(&r, p, sizeof r);
   return r;
 }
-// The first two nodes of a row from `p`, the other two zero.
+// The first two nodes of the 4-node row at `p`, the other two zero. All 4 nodes must be
+// readable (the scatter buffer pads its rows); the last two are masked off in registers, as
+// a zeroed row completed by a half-width store would stall store-to-load forwarding.
 inline NodeRow LoadHalfRow(const Real* p) {
-  NodeRow r = {};
-  std::memcpy(&r, p, sizeof r / 2);
-  return r;
+  constexpr NodeLaneBit k1 = ~NodeLaneBit(0);
+  constexpr NodeRowBits kFirstHalf{k1, k1, k1, k1, k1, k1, k1, k1, 0, 0, 0, 0, 0, 0, 0, 0};
+  return reinterpret_cast<NodeRow>(reinterpret_cast<NodeRowBits>(LoadRow(p)) & kFirstHalf);
 }
 inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
 
