@@ -165,9 +165,47 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     }
   }
 
+  // The source that writes each grid block first: sources in the even layer come first.
+  first_source_.resize(block_coords_.size());
+  for (std::size_t slot = 0; slot < block_coords_.size(); ++slot) {
+    std::int32_t first[2] = {-1, -1};  // per parity of the source's layer
+    for (int nb = 0; nb < 8; ++nb) {
+      const std::int32_t src = sources_[slot][nb];
+      if (src < 0) continue;
+      std::int32_t& f = first[(block_coords_[slot](0) - (nb >> 2)) & 1];
+      if (f < 0 || src < f) f = src;
+    }
+    first_source_[slot] = first[0] >= 0 ? first[0] : first[1];
+  }
+
+  // Particle blocks and grid slots grouped by layer.
+  const int layers = blocks_(0);
+  layer_pblock_start_.assign(std::size_t(layers) + 1, 0);
+  layer_particles_.assign(std::size_t(layers), 0);
+  layer_slot_start_.assign(std::size_t(layers) + 1, 0);
+  for (const ParticleBlock& pb : particle_blocks_) {
+    ++layer_pblock_start_[pb.coord(0) + 1];
+    layer_particles_[pb.coord(0)] += pb.end - pb.begin;
+  }
+  for (const Vec3i& b : block_coords_) ++layer_slot_start_[b(0) + 1];
+  for (int l = 0; l < layers; ++l) {
+    layer_pblock_start_[l + 1] += layer_pblock_start_[l];
+    layer_slot_start_[l + 1] += layer_slot_start_[l];
+  }
+  layer_pblocks_.resize(particle_blocks_.size());
+  layer_slots_.resize(block_coords_.size());
+  {
+    std::vector<std::uint32_t>& fill = layer_fill_;
+    fill.assign(layer_pblock_start_.begin(), layer_pblock_start_.end() - 1);
+    for (std::size_t b = 0; b < particle_blocks_.size(); ++b)
+      layer_pblocks_[fill[particle_blocks_[b].coord(0)]++] = static_cast<std::uint32_t>(b);
+    fill.assign(layer_slot_start_.begin(), layer_slot_start_.end() - 1);
+    for (std::size_t slot = 0; slot < block_coords_.size(); ++slot)
+      layer_slots_[fill[block_coords_[slot](0)]++] = static_cast<std::uint32_t>(slot);
+  }
+
   // Capacity is kept across steps so pages are touched once.
   nodes_.resize(block_coords_.size() * kBlockNodes);
-  scatter_.resize(particle_blocks_.size() * kScatterNodes);
 }
 
 void SparseGrid::SpatialOrder(std::vector<std::uint32_t>* order) const {

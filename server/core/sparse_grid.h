@@ -11,10 +11,13 @@
 // Configure or ResetOrder): particle blocks are numbered in order of first appearance in that
 // visit order, and particles within a block keep their visit order, so binning is
 // deterministic. Particles rarely change block between substeps, so the previous order keeps
-// each block's particles together and binning costs a pass over long runs. P2G runs in two parallel
-// passes without atomics: each particle block scatters into a buffer of its own (6x6x6 nodes),
-// then each grid block sums the buffers of the (up to) eight particle blocks that overlap it,
-// always in the same order, so the sums are bitwise identical for any thread count.
+// each block's particles together and binning costs a pass over long runs.
+//
+// P2G (transfer.h) runs without atomics in two phases over the block layers along x: a
+// particle block reaches grid blocks of its own layer and the next, so the layers of one
+// parity never share a node. Each layer is one task, its blocks in index order, and each node
+// sums its sources in the same order for any thread count. The grid keeps, per layer, its
+// particle blocks and grid blocks, and per grid block the source that writes it first.
 #pragma once
 
 #include <array>
@@ -30,13 +33,12 @@ namespace mpm {
 inline constexpr int kBlockBits = 2;
 inline constexpr int kBlockWidth = 1 << kBlockBits;  // nodes per block edge
 inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
-// Nodes per edge of a particle block's scatter buffer: the block plus the 2-node overhang of
-// the quadratic stencil.
+// Nodes per edge of a particle block's scatter buffer (P2G's, one per thread): the block plus
+// the 2-node overhang of the quadratic stencil.
 inline constexpr int kScatterWidth = kBlockWidth + 2;
 // Buffer rows along z are padded to kScatterPitch nodes (128 bytes in float): rows start on a
 // cache line, so 4-node row loads never straddle two.
 inline constexpr int kScatterPitch = 2 * kBlockWidth;
-inline constexpr int kScatterNodes = kScatterWidth * kScatterWidth * kScatterPitch;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
 struct alignas(4 * sizeof(Real)) GridNode {
@@ -71,7 +73,7 @@ class SparseGrid {
 
   // Bins particles at positions `x` (m) for cell size dx. Every position must satisfy
   // 0.5 <= x / dx < resolution - 0.5 per axis so that its whole stencil lies on the grid.
-  // Node and scatter buffer contents are left undefined (P2G overwrites them).
+  // Node contents are left undefined (P2G overwrites them).
   void Rebuild(const std::vector<Vec3>& x, Real dx);
   // Makes the next Rebuild visit particles in index order. Call it when particle indices
   // change meaning (a permutation, a new particle set), and wherever a run must not depend
@@ -87,11 +89,22 @@ class SparseGrid {
   const std::vector<ParticleBlock>& particle_blocks() const { return particle_blocks_; }
   // Particle indices grouped by particle block (see ParticleBlock::begin/end).
   const std::vector<std::uint32_t>& order() const { return order_; }
-  // Scatter buffer of particle block `pb`: kScatterNodes nodes (momentum xyz, mass), z fastest.
-  Vec4* scatter_buffer(int pb) { return scatter_.data() + std::size_t(pb) * kScatterNodes; }
-  const Vec4* scatter_buffer(int pb) const {
-    return scatter_.data() + std::size_t(pb) * kScatterNodes;
-  }
+  // Block layers along x: layer x holds the blocks with coord(0) == x, for x in
+  // [0, num_layers()). A particle block's particles reach grid blocks of its own layer and the
+  // next, so particle blocks in layers of one parity never share a node (P2G's two phases).
+  int num_layers() const { return blocks_(0); }
+  // Particle blocks of layer x, in index order.
+  const std::uint32_t* layer_pblocks_begin(int x) const { return layer_pblocks_.data() + layer_pblock_start_[x]; }
+  const std::uint32_t* layer_pblocks_end(int x) const { return layer_pblocks_.data() + layer_pblock_start_[x + 1]; }
+  // Particles in the particle blocks of layer x.
+  std::uint32_t layer_particles(int x) const { return layer_particles_[x]; }
+  // Grid block slots of layer x, in slot order.
+  const std::uint32_t* layer_slots_begin(int x) const { return layer_slots_.data() + layer_slot_start_[x]; }
+  const std::uint32_t* layer_slots_end(int x) const { return layer_slots_.data() + layer_slot_start_[x + 1]; }
+  // The particle block whose P2G contribution to grid block `slot` comes first: the lowest
+  // index among its sources in an even layer, else among those in the odd one. That block
+  // writes the slot's nodes (so they need no zeroing); the others add to them.
+  std::int32_t first_source(int slot) const { return first_source_[slot]; }
   // The particle blocks whose buffers overlap grid block `slot`: entry (a * 4 + b * 2 + c) is the
   // particle block at coord - (a, b, c), or -1.
   const std::array<std::int32_t, 8>& sources(int slot) const { return sources_[slot]; }
@@ -138,7 +151,11 @@ class SparseGrid {
   std::vector<std::uint32_t> visit_;  // the order Rebuild visits particles in; scratch
   bool reuse_order_ = false;          // visit in the previous order_ (see ResetOrder)
   std::vector<std::array<std::int32_t, 8>> sources_;  // per grid slot
-  CacheAlignedVector<Vec4> scatter_;           // kScatterNodes per particle block
+  // Per layer: particle blocks and grid slots, grouped by layer (counting sort, stable).
+  std::vector<std::uint32_t> layer_pblocks_, layer_pblock_start_, layer_particles_;
+  std::vector<std::uint32_t> layer_slots_, layer_slot_start_;
+  std::vector<std::int32_t> first_source_;  // per grid slot
+  std::vector<std::uint32_t> layer_fill_;   // scratch
   std::vector<std::int64_t> keys_;  // per visited particle: block key, scratch
   // Per visited particle: bit 4 a + b set for stencil base b (0..3) within its block along
   // axis a.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <Eigen/LU>
 
@@ -19,7 +20,7 @@
 namespace mpm {
 namespace {
 
-// Particle blocks handed to a thread at a time. Consecutive blocks hold consecutive particles
+// G2P's particle blocks handed to a thread at a time. Consecutive blocks hold consecutive particles
 // (the solver sorts them by block), so larger chunks mean fewer cache lines of particle data
 // written by two threads; small enough to keep both threads busy.
 constexpr int kBlocksPerChunk = 16;
@@ -136,34 +137,38 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   }
 }
 
-// Pass 2 of P2G for grid block `slot`: the sum of the scatter buffers that overlap it, in the
-// fixed order of SparseGrid::sources, written to `nodes`. Sums run a z row (4 nodes) at a time.
-MPM_HOT_KERNEL void SumBlock(const std::vector<SparseGrid::ParticleBlock>& blocks,
-                             const SparseGrid& grid, int slot, GridNode* nodes) {
-  constexpr int kRows = kBlockWidth * kBlockWidth;  // row (i, j) holds nodes (i, j, 0..3)
-  NodeRow sum[kRows] = {};
-  const auto& sources = grid.sources(slot);
+// Adds the scatter buffer of particle block `pb_index` to the grid blocks its particles reach;
+// into the blocks it comes first in (SparseGrid::first_source) it writes instead, zeros
+// where it holds nothing. Only the buffer rows [lo, hi) hold values. A z row (4 nodes) at a
+// time; along z the +1 neighbour gets the buffer's 2-node overhang (a half row).
+MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index,
+                               const LocalBuffer& local, SparseGrid* grid) {
   for (int n = 0; n < 8; ++n) {
-    if (sources[n] < 0) continue;
-    const SparseGrid::ParticleBlock& pb = blocks[sources[n]];
-    const LocalBuffer& src = *reinterpret_cast<const LocalBuffer*>(grid.scatter_buffer(sources[n]));
-    // The source block sits one block lower along each axis whose offset bit is set; only
-    // its 2-node overhang reaches this block there (along z: the first half of each row).
+    const int slot = pb.neighbor[n];
+    if (slot < 0) continue;
+    const int a = n >> 2, b = (n >> 1) & 1, half = n & 1;
+    GridNode* nodes = grid->block_nodes(slot);
+    auto source_row = [&](int bi, int bj) {
+      return half ? LoadHalfRow(local[bi][bj][kBlockWidth].data()) : LoadRow(local[bi][bj][0].data());
+    };
+    if (grid->first_source(slot) == pb_index) {
+      for (int i = 0; i < kBlockWidth; ++i)
+        for (int j = 0; j < kBlockWidth; ++j) {
+          const int bi = i + a * kBlockWidth, bj = j + b * kBlockWidth;  // buffer row
+          const bool held = bi >= pb.lo[0] && bi < pb.hi[0] && bj >= pb.lo[1] && bj < pb.hi[1];
+          StoreRow(nodes[NodeInBlock(i, j, 0)].v, held ? source_row(bi, bj) : NodeRow{});
+        }
+      continue;
+    }
     int i0, j0;
-    const int ni = SharedRows(n >> 2, pb.lo[0], pb.hi[0], &i0);
-    const int nj = SharedRows((n >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
-    if (ni <= 0 || nj <= 0) continue;
-    const int di = i0 - (n >> 2) * kBlockWidth, dj = j0 - ((n >> 1) & 1) * kBlockWidth;
+    const int ni = SharedRows(a, pb.lo[0], pb.hi[0], &i0);
+    const int nj = SharedRows(b, pb.lo[1], pb.hi[1], &j0);
     for (int i = 0; i < ni; ++i)
       for (int j = 0; j < nj; ++j) {
-        NodeRow& out = sum[(di + i) * kBlockWidth + dj + j];
-        if (n & 1)
-          out += LoadHalfRow(src[i0 + i][j0 + j][kBlockWidth].data());
-        else
-          out += LoadRow(src[i0 + i][j0 + j][0].data());
+        Real* row = nodes[NodeInBlock(i0 + i - a * kBlockWidth, j0 + j - b * kBlockWidth, 0)].v;
+        StoreRow(row, LoadRow(row) + source_row(i0 + i, j0 + j));
       }
   }
-  for (int r = 0; r < kRows; ++r) StoreRow(nodes[r * kBlockWidth].v, sum[r]);
 }
 
 // G2P for the particles of one block; folds their speed and faults into `result`.
@@ -247,29 +252,50 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
   const auto& blocks = grid->particle_blocks();
   const auto& order = grid->order();
   Particles& ps = *particles;
-  const int num_pblocks = static_cast<int>(blocks.size());
-  const int num_blocks = grid->num_blocks();
+  const int layers = grid->num_layers();
+  const int tasks = layers / 2 + 1;
+  // Tasks of each phase, the most particles first, so the last ones to start are short.
+  std::vector<int> by_size[2];
+  for (int phase = 0; phase < 2; ++phase) {
+    auto particles_in = [&](int t) {
+      const int x = 2 * t - phase;
+      return x >= 0 && x < layers ? grid->layer_particles(x) : 0u;
+    };
+    by_size[phase].resize(std::size_t(tasks));
+    for (int t = 0; t < tasks; ++t) by_size[phase][std::size_t(t)] = t;
+    std::stable_sort(by_size[phase].begin(), by_size[phase].end(),
+                     [&](int a, int b) { return particles_in(a) > particles_in(b); });
+  }
   ParticleFault fault;
 
 #pragma omp parallel
   {
-    // Pass 1: each particle block scatters into its own buffer, in particle order.
+    // Each particle block scatters into this thread's buffer (it stays in L1), which is then
+    // added to the grid. Phase 0 takes the even layers of particle blocks, phase 1 the odd
+    // ones; a layer reaches grid layers x and x + 1 only, so the layers of a phase never share
+    // a node, and each layer is one task in index order. Every node thus sums its sources in
+    // the same order (even layer, then odd; index order within) for any thread count.
+    alignas(64) LocalBuffer local;
     ParticleFault local_fault;
-#pragma omp for schedule(dynamic, kBlocksPerChunk)
-    for (int bi = 0; bi < num_pblocks; ++bi) {
-      ScatterBlock(model, dt, blocks[bi], order, ps,
-                   reinterpret_cast<LocalBuffer*>(grid->scatter_buffer(bi)), &local_fault);
+    for (int phase = 0; phase < 2; ++phase) {
+#pragma omp for schedule(dynamic, 1)
+      for (int i = 0; i < tasks; ++i) {
+        const int x = 2 * by_size[phase][std::size_t(i)] - phase;  // particle block layer
+        if (x >= 0 && x < layers)
+          for (const std::uint32_t* b = grid->layer_pblocks_begin(x); b != grid->layer_pblocks_end(x); ++b) {
+            ScatterBlock(model, dt, blocks[*b], order, ps, &local, &local_fault);
+            FlushBlock(blocks[*b], static_cast<int>(*b), local, grid);
+          }
+        // After phase 1's layer x, grid layers x and x + 1 have all their sources (layers x - 1
+        // and x, and x and x + 1): update them while they are in this core's cache.
+        if (phase == 1 && update_grid)
+          for (int gx = std::max(x, 0); gx <= std::min(x + 1, layers - 1); ++gx)
+            for (const std::uint32_t* s = grid->layer_slots_begin(gx); s != grid->layer_slots_end(gx); ++s)
+              UpdateGridBlock(model, dt, grid->block_coord(*s), grid->block_nodes(*s));
+      }
     }
 #pragma omp critical(mpm_p2g_fault)
     fault.Merge(local_fault);
-
-    // Pass 2: each grid block sums the buffers overlapping it, sources in a fixed order.
-#pragma omp for schedule(dynamic, 4)
-    for (int slot = 0; slot < num_blocks; ++slot) {
-      GridNode* nodes = grid->block_nodes(slot);
-      SumBlock(blocks, *grid, slot, nodes);
-      if (update_grid) UpdateGridBlock(model, dt, grid->block_coord(slot), nodes);
-    }
   }
   return fault;
 }

@@ -3,8 +3,9 @@
 // coupling", eq. 16-17, 29).
 //
 // Both run in parallel with OpenMP and give bitwise identical results for any thread count:
-// P2G scatters each particle block into a buffer of its own and then sums the buffers per grid
-// block in a fixed order (see sparse_grid.h); G2P only reads the grid.
+// P2G scatters each particle block into a per-thread buffer and adds it to the grid, layers of
+// one parity at a time, so each node sums its sources in a fixed order (see sparse_grid.h);
+// G2P only reads the grid.
 #pragma once
 
 #include <cstdint>
@@ -32,8 +33,9 @@ struct ParticleFault {
 //   m_i  += w_ip m_p
 //   mv_i += w_ip (m_p v_p + (m_p C_p - (4 dt / dx^2) V0_p P(F_p) F_p^T) (x_i - x_p))
 // (seed 2.1, eq. 3-4). `grid` must have been rebuilt on the particles' current positions.
-// With `update_grid`, each block's sums then get the grid update (grid_update.h) while they
-// are in cache, so the nodes hold velocities as after UpdateGrid.
+// With `update_grid`, each block layer then gets the grid update (grid_update.h) as soon as
+// all its sources are in, while it is in cache, so the nodes hold velocities as after
+// UpdateGrid.
 ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
                              bool update_grid = false);
 

@@ -188,6 +188,61 @@ TEST(SparseGridTest, SourcesAreExactlyTheBlocksThatScatterIntoEachBlock) {
   EXPECT_LT(reached, 8 * grid.particle_blocks().size());  // not every neighbour is reached
 }
 
+// P2G's schedule: layers list each block once, in index order; blocks of different layers of
+// one parity reach disjoint grid blocks; the first source of a grid block is its lowest source
+// in an even layer, else in the odd one.
+TEST(SparseGridTest, LayersAndFirstSourcesFollowTheP2GSchedule) {
+  Particles ps = MixedParticles(19, 5000);
+  SparseGrid grid;
+  grid.Configure(Vec3i::Constant(64));
+  grid.Rebuild(ps.x, Real(1) / 64);
+  const auto& blocks = grid.particle_blocks();
+  std::vector<int> pblock_seen(blocks.size(), 0), slot_seen(grid.num_blocks(), 0);
+  std::vector<int> slot_layer_writer(grid.num_blocks(), -1);  // layer whose blocks reach it, per parity
+  for (int parity = 0; parity < 2; ++parity) {
+    std::fill(slot_layer_writer.begin(), slot_layer_writer.end(), -1);
+    for (int x = parity; x < grid.num_layers(); x += 2)
+      for (const std::uint32_t* b = grid.layer_pblocks_begin(x); b != grid.layer_pblocks_end(x); ++b)
+        for (int n = 0; n < 8; ++n) {
+          const int slot = blocks[*b].neighbor[n];
+          if (slot < 0) continue;
+          ASSERT_TRUE(slot_layer_writer[slot] < 0 || slot_layer_writer[slot] == x) << "slot " << slot;
+          slot_layer_writer[slot] = x;
+        }
+  }
+  for (int x = 0; x < grid.num_layers(); ++x) {
+    std::uint32_t particles = 0;
+    for (const std::uint32_t* b = grid.layer_pblocks_begin(x); b != grid.layer_pblocks_end(x); ++b) {
+      EXPECT_EQ(blocks[*b].coord(0), x);
+      if (b != grid.layer_pblocks_begin(x)) {
+        EXPECT_LT(b[-1], b[0]);
+      }
+      ++pblock_seen[*b];
+      particles += blocks[*b].end - blocks[*b].begin;
+    }
+    EXPECT_EQ(grid.layer_particles(x), particles);
+    for (const std::uint32_t* s = grid.layer_slots_begin(x); s != grid.layer_slots_end(x); ++s) {
+      EXPECT_EQ(grid.block_coord(*s)(0), x);
+      ++slot_seen[*s];
+    }
+  }
+  for (int seen : pblock_seen) ASSERT_EQ(seen, 1);
+  for (int seen : slot_seen) ASSERT_EQ(seen, 1);
+  int written_by_odd = 0;
+  for (int slot = 0; slot < grid.num_blocks(); ++slot) {
+    int lowest[2] = {-1, -1};
+    for (int n = 0; n < 8; ++n) {
+      const int src = grid.sources(slot)[n];
+      if (src < 0) continue;
+      int& l = lowest[blocks[src].coord(0) & 1];
+      if (l < 0 || src < l) l = src;
+    }
+    EXPECT_EQ(grid.first_source(slot), lowest[0] >= 0 ? lowest[0] : lowest[1]);
+    written_by_odd += lowest[0] < 0;
+  }
+  EXPECT_GT(written_by_odd, 0);  // both cases occur
+}
+
 TEST(SparseGridTest, AllocatesTheSameBlocksWhateverTheDomainSize) {
   Particles ps = MixedParticles(14, 2000);
   for (auto& x : ps.x) x *= 0.5f;  // keep inside both domains at dx = 1/128
