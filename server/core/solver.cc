@@ -38,13 +38,19 @@ Status Step(const Model& model, double dt, State* state, Workspace* ws) {
   ws->grid.Configure(model.resolution);
   ws->grid.Rebuild(state->particles.x, model.dx);
   const auto t1 = Clock::now();
-  const ParticleFault p2g_fault =
-      ParticleToGrid(model, rdt, &state->particles, &ws->grid, ws->fuse_grid_update);
+  GridToParticleResult g2p;
+  if (ws->fuse_transfers) {
+    const ParticleFault p2g_fault =
+        ParticleToGridToParticle(model, rdt, &state->particles, &ws->grid, &g2p);
+    if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
+  } else {
+    const ParticleFault p2g_fault = ParticleToGrid(model, rdt, &state->particles, &ws->grid);
+    if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
+  }
   const auto t2 = Clock::now();
-  if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
-  if (!ws->fuse_grid_update) UpdateGrid(model, rdt, &ws->grid);
+  if (!ws->fuse_transfers) UpdateGrid(model, rdt, &ws->grid);
   const auto t3 = Clock::now();
-  const GridToParticleResult g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
+  if (!ws->fuse_transfers) g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
   const auto t4 = Clock::now();
   if (g2p.fault.any()) return BlowUp(model, *state, g2p.fault);
 

@@ -32,9 +32,10 @@ struct Workspace {
   SparseGrid grid;
   Particles sort_scratch;  // buffers for re-sorting particles by block
   std::vector<std::uint32_t> sort_order;
-  // The grid update runs inside P2G's block sums (same results, one pass fewer over the
-  // nodes); false runs it as its own stage, so that its time can be measured apart.
-  bool fuse_grid_update = true;
+  // P2G, the grid update and G2P run as one pass (ParticleToGridToParticle: same results,
+  // data reused while in cache), timed as StageTimes::p2g; false runs them as three stages,
+  // so that each one's time can be measured apart.
+  bool fuse_transfers = true;
   Real max_speed = 0;  // m/s after the last substep's G2P
   StageTimes times;
 };

@@ -245,10 +245,11 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   }
 }
 
-}  // namespace
 
-ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
-                             bool update_grid) {
+// P2G (and the grid update with `update_grid`); with `g2p`, also G2P (which needs the grid
+// update): each odd layer's right after its P2G and update, the even layers' last.
+ParticleFault Transfers(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
+                        bool update_grid, GridToParticleResult* g2p) {
   const auto& blocks = grid->particle_blocks();
   const auto& order = grid->order();
   Particles& ps = *particles;
@@ -277,6 +278,11 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
     // the same order (even layer, then odd; index order within) for any thread count.
     alignas(64) LocalBuffer local;
     ParticleFault local_fault;
+    GridToParticleResult local_g2p;
+    auto gather_layer = [&](int x) {
+      for (const std::uint32_t* b = grid->layer_pblocks_begin(x); b != grid->layer_pblocks_end(x); ++b)
+        GatherBlock(model, dt, blocks[*b], order, *grid, ps, &local_g2p);
+    };
     for (int phase = 0; phase < 2; ++phase) {
 #pragma omp for schedule(dynamic, 1)
       for (int i = 0; i < tasks; ++i) {
@@ -292,12 +298,41 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
           for (int gx = std::max(x, 0); gx <= std::min(x + 1, layers - 1); ++gx)
             for (const std::uint32_t* s = grid->layer_slots_begin(gx); s != grid->layer_slots_end(gx); ++s)
               UpdateGridBlock(model, dt, grid->block_coord(*s), grid->block_nodes(*s));
+        // Grid layers x and x + 1 are all this layer's G2P reads, and its particles are in
+        // cache too.
+        if (phase == 1 && g2p && x >= 0 && x < layers) gather_layer(x);
+      }
+    }
+    if (g2p) {
+#pragma omp for schedule(dynamic, 1)
+      for (int i = 0; i < tasks; ++i) {
+        const int x = 2 * by_size[0][std::size_t(i)];
+        if (x < layers) gather_layer(x);
       }
     }
 #pragma omp critical(mpm_p2g_fault)
-    fault.Merge(local_fault);
+    {
+      fault.Merge(local_fault);
+      if (g2p) {
+        g2p->max_speed = std::max(g2p->max_speed, local_g2p.max_speed);
+        g2p->fault.Merge(local_g2p.fault);
+      }
+    }
   }
   return fault;
+}
+
+}  // namespace
+
+ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
+                             bool update_grid) {
+  return Transfers(model, dt, particles, grid, update_grid, nullptr);
+}
+
+ParticleFault ParticleToGridToParticle(const Model& model, Real dt, Particles* particles,
+                                       SparseGrid* grid, GridToParticleResult* g2p) {
+  *g2p = GridToParticleResult{};
+  return Transfers(model, dt, particles, grid, true, g2p);
 }
 
 GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,

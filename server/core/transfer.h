@@ -50,4 +50,11 @@ struct GridToParticleResult {
 GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
                                     Particles* particles);
 
+// ParticleToGrid with the grid update, then GridToParticle, in one parallel region: each odd
+// block layer's G2P runs right after its P2G and the update of the grid layers it reads, while
+// its particles and those nodes are in cache; the even layers' G2P runs last. Results equal
+// the two calls'. Returns P2G's fault; *g2p gets G2P's result.
+ParticleFault ParticleToGridToParticle(const Model& model, Real dt, Particles* particles,
+                                       SparseGrid* grid, GridToParticleResult* g2p);
+
 }  // namespace mpm

@@ -9,8 +9,8 @@
 // Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
 //                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
 //                  [--seed-frames N] [--state-cache FILE] [--split]
-// By default the grid update runs inside P2G, as in the solver ("p2g+grid"); --split runs it
-// as its own stage so that P2G, grid update and G2P are timed apart.
+// By default P2G, the grid update and G2P run as one pass, as in the solver ("transfers");
+// --split runs them as three stages so that P2G, grid update and G2P are timed apart.
 // --state-cache keeps the seed-late starting state in FILE (a checkpoint): written when FILE is
 // missing, read when present, so A/B runs of two builds skip the warm-up and start alike.
 // "all" runs every scenario but seed-anim.
@@ -49,6 +49,16 @@ struct Options {
   bool split = false;       // time the grid update as its own stage
 };
 
+// "[bin B  p2g P  grid G  g2p Q ms]" with --split, else "[bin B  transfers P ms]" (ms).
+std::string StageSplit(bool split, double bin, double p2g, double grid, double g2p) {
+  char text[160];
+  if (split)
+    std::snprintf(text, sizeof text, "[bin %.3f  p2g %.3f  grid %.3f  g2p %.3f ms]", bin, p2g, grid, g2p);
+  else
+    std::snprintf(text, sizeof text, "[bin %.3f  transfers %.3f ms]", bin, p2g);
+  return text;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -64,7 +74,7 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     omp_set_num_threads(threads);
     mpm::State state = setup.state;
     mpm::Workspace ws;
-    ws.fuse_grid_update = !opt.split;
+    ws.fuse_transfers = !opt.split;
     mpm::SortParticlesByBlock(setup.model, &state, &ws);  // as AdvanceFrame does per frame
     for (int i = 0; i < opt.warmup; ++i)
       if (mpm::Status s = mpm::Step(setup.model, dt, &state, &ws); !s.ok()) {
@@ -88,10 +98,10 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     const double ms = Median(total);
     std::printf(
         "%-8s threads=%d particles=%.0f blocks=%d pblocks=%zu  %.3f ms/substep  %.2f M particle-substeps/s"
-        "  [bin %.3f  %s %.3f  grid %.3f  g2p %.3f ms]\n",
+        "  %s\n",
         name, threads, n, ws.grid.num_blocks(), ws.grid.particle_blocks().size(), ms,
-        n / (ms * 1e-3) / 1e6, Median(bin), opt.split ? "p2g" : "p2g+grid", Median(p2g),
-        Median(grid), Median(g2p));
+        n / (ms * 1e-3) / 1e6,
+        StageSplit(opt.split, Median(bin), Median(p2g), Median(grid), Median(g2p)).c_str());
     std::fflush(stdout);
   }
   return 0;
@@ -186,17 +196,17 @@ int main(int argc, char** argv) {
     load_seed(128, &seed);
     omp_set_num_threads(opt.threads.back());
     mpm::Workspace ws;
-    ws.fuse_grid_update = !opt.split;
+    ws.fuse_transfers = !opt.split;
     const auto t0 = std::chrono::steady_clock::now();
     for (int f = 0; f < 300; ++f)
       if (mpm::Status s = mpm::AdvanceFrame(seed.model, &seed.state, &ws); !s.ok()) return 1;
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("seed-anim threads=%d 300 frames, %lld substeps in %.1f s: %.3f ms/substep mean"
-                "  [bin %.3f  %s %.3f  grid %.3f  g2p %.3f ms]\n",
+    const double per = 1e3 / double(ws.times.substeps);  // s in total -> ms per substep
+    std::printf("seed-anim threads=%d 300 frames, %lld substeps in %.1f s: %.3f ms/substep mean  %s\n",
                 opt.threads.back(), static_cast<long long>(seed.state.substep), secs,
-                1e3 * secs / double(seed.state.substep), 1e3 * ws.times.bin / ws.times.substeps,
-                opt.split ? "p2g" : "p2g+grid", 1e3 * ws.times.p2g / ws.times.substeps, 1e3 * ws.times.grid / ws.times.substeps,
-                1e3 * ws.times.g2p / ws.times.substeps);
+                1e3 * secs / double(seed.state.substep),
+                StageSplit(opt.split, per * ws.times.bin, per * ws.times.p2g, per * ws.times.grid,
+                           per * ws.times.g2p).c_str());
   }
   if (wants("dam")) {
     mpm::SceneSetup dam;

@@ -51,10 +51,12 @@ TEST(SolverTest, BitwiseIdenticalForAnyThreadCount) {
   const State initial = MixedScene(model);
   ASSERT_TRUE(ValidateState(model, initial).ok());
   std::vector<State> results;
-  for (int threads : {1, 2, 4, 2}) {
+  // The last run takes P2G, the grid update and G2P as three stages instead of one pass.
+  for (int threads : {1, 2, 4, 2, 2}) {
     omp_set_num_threads(threads);
     State s = initial;
     Workspace ws;
+    ws.fuse_transfers = results.size() < 4;
     for (int i = 0; i < 100; ++i) ASSERT_TRUE(Step(model, model.time_step.dt, &s, &ws).ok());
     results.push_back(std::move(s));
   }

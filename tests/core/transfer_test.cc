@@ -190,7 +190,7 @@ TEST(TransferTest, SnowInsideTheBandKeepsFAndJpOutsideIsClamped) {
   EXPECT_NEAR(ps.jp[1], 0.9 * 1.02 / (1 + double(snow.theta_s)), 1e-6);
 }
 
-TEST(TransferTest, FusedGridUpdateEqualsSeparateStageBitwise) {
+TEST(TransferTest, FusedStagesEqualSeparateStagesBitwise) {
   // Fluid under compression and an elastic box near the floor walls, with gravity.
   Model model = testing::WeightlessModel(32);
   model.gravity = Vec3(0, -9.8f, 0);
@@ -221,6 +221,28 @@ TEST(TransferTest, FusedGridUpdateEqualsSeparateStageBitwise) {
       moving = moving || x.v[1] != 0;
     }
   EXPECT_TRUE(moving);
+
+  // The one-pass transfers (P2G, grid update, G2P) equal the three stages, for the particles
+  // and the grid.
+  Particles c = ps;
+  SparseGrid one_pass;
+  one_pass.Configure(model.resolution);
+  one_pass.Rebuild(ps.x, model.dx);
+  GridToParticleResult g2p_one_pass;
+  ASSERT_FALSE(ParticleToGridToParticle(model, 1e-4f, &c, &one_pass, &g2p_one_pass).any());
+  const GridToParticleResult g2p = GridToParticle(model, 1e-4f, separate, &a);
+  EXPECT_EQ(g2p.max_speed, g2p_one_pass.max_speed);
+  EXPECT_FALSE(g2p_one_pass.fault.any());
+  for (int s = 0; s < separate.num_blocks(); ++s)
+    ASSERT_EQ(0, std::memcmp(separate.block_nodes(s), one_pass.block_nodes(s), sizeof(GridNode) * kBlockNodes));
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ASSERT_EQ(a.x[p], c.x[p]) << p;
+    ASSERT_EQ(a.v[p], c.v[p]) << p;
+    ASSERT_EQ(a.c[p], c.c[p]) << p;
+    ASSERT_EQ(a.f[p], c.f[p]) << p;
+    ASSERT_EQ(a.j[p], c.j[p]) << p;
+  }
+  EXPECT_NE(a.x[0], ps.x[0]);  // G2P moved them
 }
 
 }  // namespace
