@@ -302,7 +302,8 @@ TEST(SparseGridTest, RebuildIsTheSameForAnyThreadCount) {
   // Twice, the second time after a move, so the visit in the previous order is covered too.
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1)
-      for (auto& x : ps.x) x = (x + Vec3(0.011f, -0.007f, 0.003f)).cwiseMax(0.05f).cwiseMin(0.95f);
+      for (auto& x : ps.x)
+        x = (x + Vec3(0.011f, -0.007f, 0.003f)).cwiseMax(Real(0.05)).cwiseMin(Real(0.95));
     omp_set_num_threads(1);
     one.Rebuild(ps.x, Real(1) / 64);
     omp_set_num_threads(3);
@@ -332,7 +333,8 @@ TEST(SparseGridTest, RebuildVisitsParticlesInThePreviousOrder) {
   grid.Rebuild(ps.x, Real(1) / 64);
   const std::vector<std::uint32_t> previous = grid.order();
   for (std::size_t p = 0; p < ps.size(); ++p)  // some particles change block
-    ps.x[p](p % 3) = std::clamp(ps.x[p](p % 3) + (p % 5 == 0 ? 0.03f : 0.001f), 0.05f, 0.95f);
+    ps.x[p](p % 3) =
+        std::clamp(ps.x[p](p % 3) + Real(p % 5 == 0 ? 0.03 : 0.001), Real(0.05), Real(0.95));
   grid.Rebuild(ps.x, Real(1) / 64);
   std::vector<int> rank(ps.size());
   for (std::size_t i = 0; i < previous.size(); ++i) rank[previous[i]] = int(i);
