@@ -26,6 +26,22 @@ void ApplyWall(const Wall& wall, int axis, Real sign, Real v[3]) {
   }
 }
 
+namespace {
+
+// The lanes of a z row (4 nodes of (v, m)) that a frictionless wall may zero: for nodes
+// k0 <= k < k1, the normal component `axis`, or all of v for a sticky wall.
+NodeRowBits FrictionlessWallLanes(WallBehavior behavior, int axis, int k0, int k1) {
+  NodeRowBits lanes{};
+  for (int l = 0; l < 4 * kBlockWidth; ++l) {
+    const int k = l / 4, c = l % 4;
+    const bool component = behavior == WallBehavior::kSticky ? c < 3 : c == axis;
+    lanes[l] = k >= k0 && k < k1 && component ? ~NodeLaneBit(0) : 0;
+  }
+  return lanes;
+}
+
+}  // namespace
+
 MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block,
                                     GridNode* nodes) {
   const Vec3 g = dt * model.gravity;
@@ -64,10 +80,24 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
       if (lo[a] >= hi[a]) continue;
       const Wall& wall = model.walls[2 * a + side];
       const Real sign = side == 0 ? Real(1) : Real(-1);
+      if (wall.friction > 0) {
+        for (int i = lo[0]; i < hi[0]; ++i)
+          for (int j = lo[1]; j < hi[1]; ++j)
+            for (int k = lo[2]; k < hi[2]; ++k)
+              ApplyWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
+        continue;
+      }
+      // Without friction a wall only zeroes components: a z row at a time, masked to the
+      // slab's nodes, exactly as ApplyWall.
+      const NodeRowBits lanes = FrictionlessWallLanes(wall.behavior, a, lo[2], hi[2]);
       for (int i = lo[0]; i < hi[0]; ++i)
-        for (int j = lo[1]; j < hi[1]; ++j)
-          for (int k = lo[2]; k < hi[2]; ++k)
-            ApplyWall(wall, a, sign, nodes[NodeInBlock(i, j, k)].v);
+        for (int j = lo[1]; j < hi[1]; ++j) {
+          Real* p = nodes[NodeInBlock(i, j, 0)].v;
+          const NodeRow row = LoadRow(p);
+          NodeRowBits zero = lanes;
+          if (wall.behavior == WallBehavior::kSeparate) zero &= !(sign * row >= Real(0));
+          StoreRow(p, reinterpret_cast<NodeRow>(reinterpret_cast<NodeRowBits>(row) & ~zero));
+        }
     }
 }
 

@@ -2,9 +2,10 @@
 // UpdateGrid's momentum-to-velocity conversion, gravity and wall placement on a SparseGrid.
 #include "core/grid_update.h"
 
-#include <gtest/gtest.h>
-
+#include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "core/model.h"
 #include "core/sparse_grid.h"
@@ -198,6 +199,53 @@ TEST(UpdateGrid, CornerNodeGetsEveryAdjacentWall) {
   SetNode(&grid, Vec3i(1, 2, 6), Vec3(-1, -2, 3), 1);
   UpdateGrid(model, Real(1e-3), &grid);
   ExpectVecNear(Velocity(&grid, Vec3i(1, 2, 6)), Vec3(0, 0, 3));
+}
+
+// The grid update equals its own momentum-to-velocity step (run with no wall nodes) followed
+// by ApplyWall per node and face (x-, x+, y-, y+, z-, z+), bit for bit, for every frictionless
+// behaviour on every face (walls with friction take ApplyWall itself, node by node), on random
+// nodes of blocks at the domain's corners.
+TEST(UpdateGrid, EqualsApplyWallPerNodeForEveryBehaviour) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> u(-2, 2), m(0.5f, 2);
+  const WallBehavior kinds[] = {WallBehavior::kSticky, WallBehavior::kSlip, WallBehavior::kSeparate};
+  for (int shift = 0; shift < 3; ++shift) {
+    Model model = SmallModel();
+    for (int f = 0; f < 6; ++f) model.walls[f] = Wall{kinds[(f + shift) % 3], 0};
+    Model no_walls = model;
+    no_walls.bound = 0;
+    // Particles at two opposite corners: blocks touching all six faces' slabs.
+    SparseGrid grid, reference;
+    for (SparseGrid* g : {&grid, &reference}) {
+      g->Configure(model.resolution);
+      g->Rebuild({Vec3(1.2f, 1.3f, 1.1f) * model.dx, Vec3(14.6f, 14.7f, 14.8f) * model.dx}, model.dx);
+    }
+    ASSERT_EQ(grid.num_blocks(), reference.num_blocks());
+    for (int slot = 0; slot < grid.num_blocks(); ++slot)
+      for (int n = 0; n < kBlockNodes; ++n)
+        grid.block_nodes(slot)[n] = reference.block_nodes(slot)[n] =
+            GridNode{{u(rng), u(rng), u(rng)}, n % 5 == 0 ? Real(0) : m(rng)};
+    const Real dt = 1e-3f;
+    UpdateGrid(model, dt, &grid);
+    UpdateGrid(no_walls, dt, &reference);
+    int walled = 0;
+    for (int slot = 0; slot < grid.num_blocks(); ++slot)
+      for (int n = 0; n < kBlockNodes; ++n) {
+        GridNode expected = reference.block_nodes(slot)[n];
+        const Vec3i idx = grid.block_coord(slot) * kBlockWidth +
+                          Vec3i(n / (kBlockWidth * kBlockWidth), (n / kBlockWidth) % kBlockWidth, n % kBlockWidth);
+        for (int a = 0; a < 3; ++a) {
+          if (idx(a) < model.bound) ApplyWall(model.walls[2 * a], a, 1, expected.v), ++walled;
+          if (idx(a) > model.resolution(a) - model.bound)
+            ApplyWall(model.walls[2 * a + 1], a, -1, expected.v), ++walled;
+        }
+        const GridNode& got = grid.block_nodes(slot)[n];
+        for (int a = 0; a < 3; ++a)
+          ASSERT_EQ(got.v[a], expected.v[a]) << "node " << idx.transpose() << " axis " << a;
+        ASSERT_EQ(got.m, expected.m);
+      }
+    EXPECT_GT(walled, 100);
+  }
 }
 
 }  // namespace
