@@ -55,15 +55,14 @@ double MaxWaveSpeed(const Model& model, const State& state);
 double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed);
 
 // Re-sorts the particle arrays by grid block, blocks in space order (SparseGrid::SpatialOrder);
-// results of later substeps
-// depend on this order, so it is part of the deterministic schedule (AdvanceFrame calls it at
-// each frame start).
+// results of later substeps depend on this order, so it is part of the deterministic schedule
+// (AdvanceFrame calls it at each frame start).
 void SortParticlesByBlock(const Model& model, State* state, Workspace* workspace);
 
-// Advances one frame of model.frame_dt seconds, first sorting the particles by block. Fixed policy: ceil(frame_dt / dt) equal
-// substeps (seed: 84 of 99.2 us for dt = 1e-4 and 1/120 s frames). CFL policy: substeps
-// spread evenly over what remains of the frame, recomputed each substep. On success
-// state->frame has advanced by one and state->time == frame * frame_dt.
+// Advances one frame of model.frame_dt seconds, first sorting the particles by block. Fixed
+// policy: ceil(frame_dt / dt) equal substeps (seed: 84 of 99.2 us for dt = 1e-4 and 1/120 s
+// frames). CFL policy: substeps spread evenly over what remains of the frame, recomputed each
+// substep. On success state->frame has advanced by one and state->time == frame * frame_dt.
 Status AdvanceFrame(const Model& model, State* state, Workspace* workspace,
                     const CancelFn& cancelled = nullptr);
 

@@ -3,9 +3,10 @@
 // Each substep the solver bins the particles by the block that holds their stencil's base
 // node (see bspline_weights.h). A particle in block b touches nodes of b and, when its base is
 // in b's last two nodes along an axis, of the +1 neighbour along that axis; the grid holds the
-// particle blocks and exactly the neighbours their particles reach. Work is proportional to the occupied blocks; the block index is a dense
-// table over the domain's blocks (4 bytes per 64 nodes) whose used entries are reset each step,
-// so a larger domain costs memory for the table only, not time.
+// particle blocks and exactly the neighbours their particles reach. Work is proportional to
+// the occupied blocks; the block index is a dense table over the domain's blocks (4 bytes per
+// 64 nodes) whose used entries are reset each step, so a larger domain costs memory for the
+// table only, not time.
 //
 // Rebuild visits the particles in the order of the previous Rebuild (index order after
 // Configure or ResetOrder): particle blocks are numbered in order of first appearance in that
@@ -22,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -94,18 +96,22 @@ class SparseGrid {
   // next, so particle blocks in layers of one parity never share a node (P2G's two phases).
   int num_layers() const { return blocks_(0); }
   // Particle blocks of layer x, in index order.
-  const std::uint32_t* layer_pblocks_begin(int x) const { return layer_pblocks_.data() + layer_pblock_start_[x]; }
-  const std::uint32_t* layer_pblocks_end(int x) const { return layer_pblocks_.data() + layer_pblock_start_[x + 1]; }
+  std::span<const std::uint32_t> layer_pblocks(int x) const {
+    return {layer_pblocks_.data() + layer_pblock_start_[x],
+            layer_pblocks_.data() + layer_pblock_start_[x + 1]};
+  }
   // Particles in the particle blocks of layer x.
   std::uint32_t layer_particles(int x) const { return layer_particles_[x]; }
   // Grid block slots of layer x, in slot order.
-  const std::uint32_t* layer_slots_begin(int x) const { return layer_slots_.data() + layer_slot_start_[x]; }
-  const std::uint32_t* layer_slots_end(int x) const { return layer_slots_.data() + layer_slot_start_[x + 1]; }
+  std::span<const std::uint32_t> layer_slots(int x) const {
+    return {layer_slots_.data() + layer_slot_start_[x],
+            layer_slots_.data() + layer_slot_start_[x + 1]};
+  }
   // The particle block whose P2G contribution to grid block `slot` comes first: the lowest
   // index among its sources in an even layer, else among those in the odd one. That block
   // writes the slot's nodes (so they need no zeroing); the others add to them.
   std::int32_t first_source(int slot) const { return first_source_[slot]; }
-  // The particle blocks whose buffers overlap grid block `slot`: entry (a * 4 + b * 2 + c) is the
+  // The particle blocks whose particles reach grid block `slot`: entry (a * 4 + b * 2 + c) is the
   // particle block at coord - (a, b, c), or -1.
   const std::array<std::int32_t, 8>& sources(int slot) const { return sources_[slot]; }
 

@@ -149,7 +149,8 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
     const int a = n >> 2, b = (n >> 1) & 1, half = n & 1;
     GridNode* nodes = grid->block_nodes(slot);
     auto source_row = [&](int bi, int bj) {
-      return half ? LoadHalfRow(local[bi][bj][kBlockWidth].data()) : LoadRow(local[bi][bj][0].data());
+      return half ? LoadHalfRow(local[bi][bj][kBlockWidth].data())
+                  : LoadRow(local[bi][bj][0].data());
     };
     if (grid->first_source(slot) == pb_index) {
       for (int i = 0; i < kBlockWidth; ++i)
@@ -189,8 +190,9 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     const int ni = SharedRows(nb >> 2, pb.lo[0], pb.hi[0], &i0);
     const int nj = SharedRows((nb >> 1) & 1, pb.lo[1], pb.hi[1], &j0);
     if (ni <= 0 || nj <= 0) continue;
-    const GridNode* src = grid.block_nodes(pb.neighbor[nb]) +
-                          NodeInBlock(i0 - (nb >> 2) * kBlockWidth, j0 - ((nb >> 1) & 1) * kBlockWidth, 0);
+    const GridNode* src =
+        grid.block_nodes(pb.neighbor[nb]) +
+        NodeInBlock(i0 - (nb >> 2) * kBlockWidth, j0 - ((nb >> 1) & 1) * kBlockWidth, 0);
     if (nb & 1)
       CopyRows<kLocal - kBlockWidth>(src, ni, nj, &local[i0][j0][kBlockWidth]);
     else
@@ -280,24 +282,24 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
     ParticleFault local_fault;
     GridToParticleResult local_g2p;
     auto gather_layer = [&](int x) {
-      for (const std::uint32_t* b = grid->layer_pblocks_begin(x); b != grid->layer_pblocks_end(x); ++b)
-        GatherBlock(model, dt, blocks[*b], order, *grid, ps, &local_g2p);
+      for (const std::uint32_t b : grid->layer_pblocks(x))
+        GatherBlock(model, dt, blocks[b], order, *grid, ps, &local_g2p);
     };
     for (int phase = 0; phase < 2; ++phase) {
 #pragma omp for schedule(dynamic, 1)
       for (int i = 0; i < tasks; ++i) {
         const int x = 2 * by_size[phase][std::size_t(i)] - phase;  // particle block layer
         if (x >= 0 && x < layers)
-          for (const std::uint32_t* b = grid->layer_pblocks_begin(x); b != grid->layer_pblocks_end(x); ++b) {
-            ScatterBlock(model, dt, blocks[*b], order, ps, &local, &local_fault);
-            FlushBlock(blocks[*b], static_cast<int>(*b), local, grid);
+          for (const std::uint32_t b : grid->layer_pblocks(x)) {
+            ScatterBlock(model, dt, blocks[b], order, ps, &local, &local_fault);
+            FlushBlock(blocks[b], static_cast<int>(b), local, grid);
           }
         // After phase 1's layer x, grid layers x and x + 1 have all their sources (layers x - 1
         // and x, and x and x + 1): update them while they are in this core's cache.
         if (phase == 1 && update_grid)
           for (int gx = std::max(x, 0); gx <= std::min(x + 1, layers - 1); ++gx)
-            for (const std::uint32_t* s = grid->layer_slots_begin(gx); s != grid->layer_slots_end(gx); ++s)
-              UpdateGridBlock(model, dt, grid->block_coord(*s), grid->block_nodes(*s));
+            for (const std::uint32_t slot : grid->layer_slots(gx))
+              UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot));
         // Grid layers x and x + 1 are all this layer's G2P reads, and its particles are in
         // cache too.
         if (phase == 1 && g2p && x >= 0 && x < layers) gather_layer(x);

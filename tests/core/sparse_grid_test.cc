@@ -202,9 +202,9 @@ TEST(SparseGridTest, LayersAndFirstSourcesFollowTheP2GSchedule) {
   for (int parity = 0; parity < 2; ++parity) {
     std::fill(slot_layer_writer.begin(), slot_layer_writer.end(), -1);
     for (int x = parity; x < grid.num_layers(); x += 2)
-      for (const std::uint32_t* b = grid.layer_pblocks_begin(x); b != grid.layer_pblocks_end(x); ++b)
+      for (const std::uint32_t b : grid.layer_pblocks(x))
         for (int n = 0; n < 8; ++n) {
-          const int slot = blocks[*b].neighbor[n];
+          const int slot = blocks[b].neighbor[n];
           if (slot < 0) continue;
           ASSERT_TRUE(slot_layer_writer[slot] < 0 || slot_layer_writer[slot] == x) << "slot " << slot;
           slot_layer_writer[slot] = x;
@@ -212,18 +212,19 @@ TEST(SparseGridTest, LayersAndFirstSourcesFollowTheP2GSchedule) {
   }
   for (int x = 0; x < grid.num_layers(); ++x) {
     std::uint32_t particles = 0;
-    for (const std::uint32_t* b = grid.layer_pblocks_begin(x); b != grid.layer_pblocks_end(x); ++b) {
-      EXPECT_EQ(blocks[*b].coord(0), x);
-      if (b != grid.layer_pblocks_begin(x)) {
-        EXPECT_LT(b[-1], b[0]);
+    const auto layer = grid.layer_pblocks(x);
+    for (std::size_t i = 0; i < layer.size(); ++i) {
+      EXPECT_EQ(blocks[layer[i]].coord(0), x);
+      if (i > 0) {
+        EXPECT_LT(layer[i - 1], layer[i]);
       }
-      ++pblock_seen[*b];
-      particles += blocks[*b].end - blocks[*b].begin;
+      ++pblock_seen[layer[i]];
+      particles += blocks[layer[i]].end - blocks[layer[i]].begin;
     }
     EXPECT_EQ(grid.layer_particles(x), particles);
-    for (const std::uint32_t* s = grid.layer_slots_begin(x); s != grid.layer_slots_end(x); ++s) {
-      EXPECT_EQ(grid.block_coord(*s)(0), x);
-      ++slot_seen[*s];
+    for (const std::uint32_t slot : grid.layer_slots(x)) {
+      EXPECT_EQ(grid.block_coord(slot)(0), x);
+      ++slot_seen[slot];
     }
   }
   for (int seen : pblock_seen) ASSERT_EQ(seen, 1);
