@@ -39,19 +39,19 @@ Status Step(const Model& model, double dt, State* state, Workspace* ws) {
   ws->grid.Rebuild(state->particles.x, model.dx);
   const auto t1 = Clock::now();
   GridToParticleResult g2p;
-  if (ws->fuse_transfers) {
-    const ParticleFault p2g_fault =
-        ParticleToGridToParticle(model, rdt, &state->particles, &ws->grid, &g2p);
-    if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
-  } else {
-    const ParticleFault p2g_fault = ParticleToGrid(model, rdt, &state->particles, &ws->grid);
-    if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
-  }
+  const ParticleFault p2g_fault =
+      ws->fuse_transfers
+          ? ParticleToGridToParticle(model, rdt, &state->particles, &ws->grid, &g2p)
+          : ParticleToGrid(model, rdt, &state->particles, &ws->grid);
   const auto t2 = Clock::now();
-  if (!ws->fuse_transfers) UpdateGrid(model, rdt, &ws->grid);
-  const auto t3 = Clock::now();
-  if (!ws->fuse_transfers) g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
-  const auto t4 = Clock::now();
+  if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
+  auto t3 = t2, t4 = t2;  // fused: all of it timed as P2G
+  if (!ws->fuse_transfers) {
+    UpdateGrid(model, rdt, &ws->grid);
+    t3 = Clock::now();
+    g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
+    t4 = Clock::now();
+  }
   if (g2p.fault.any()) return BlowUp(model, *state, g2p.fault);
 
   ws->max_speed = g2p.max_speed;

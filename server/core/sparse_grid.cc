@@ -37,6 +37,20 @@ int SparseGrid::FindBlock(const Vec3i& node) const {
 
 void SparseGrid::ResetOrder() { reuse_order_ = false; }
 
+template <typename LayerOf>
+void SparseGrid::GroupByLayer(std::size_t count, LayerOf layer_of,
+                              std::vector<std::uint32_t>* start,
+                              std::vector<std::uint32_t>* items) {
+  const std::size_t layers = std::size_t(blocks_(0));
+  start->assign(layers + 1, 0);
+  for (std::size_t i = 0; i < count; ++i) ++(*start)[std::size_t(layer_of(i)) + 1];
+  for (std::size_t l = 0; l < layers; ++l) (*start)[l + 1] += (*start)[l];
+  layer_fill_.assign(start->begin(), start->end() - 1);
+  items->resize(count);
+  for (std::size_t i = 0; i < count; ++i)
+    (*items)[layer_fill_[std::size_t(layer_of(i))]++] = static_cast<std::uint32_t>(i);
+}
+
 void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
   runs->clear();
   for (std::size_t i = begin; i < end;) {
@@ -144,7 +158,6 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   order_.resize(n);
   for (const std::vector<Run>& runs : runs_)
     for (const Run& r : runs) {
-      // Locals, so the stores through `out` cannot alias the bounds.
       const std::uint32_t begin = r.begin, end = r.end;
       std::uint32_t& fill = particle_blocks_[r.pblock].end;
       std::copy(visit_.data() + begin, visit_.data() + end, order_.data() + fill);
@@ -179,30 +192,13 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   }
 
   // Particle blocks and grid slots grouped by layer.
-  const int layers = blocks_(0);
-  layer_pblock_start_.assign(std::size_t(layers) + 1, 0);
-  layer_particles_.assign(std::size_t(layers), 0);
-  layer_slot_start_.assign(std::size_t(layers) + 1, 0);
-  for (const ParticleBlock& pb : particle_blocks_) {
-    ++layer_pblock_start_[pb.coord(0) + 1];
+  layer_particles_.assign(std::size_t(blocks_(0)), 0);
+  for (const ParticleBlock& pb : particle_blocks_)
     layer_particles_[pb.coord(0)] += pb.end - pb.begin;
-  }
-  for (const Vec3i& b : block_coords_) ++layer_slot_start_[b(0) + 1];
-  for (int l = 0; l < layers; ++l) {
-    layer_pblock_start_[l + 1] += layer_pblock_start_[l];
-    layer_slot_start_[l + 1] += layer_slot_start_[l];
-  }
-  layer_pblocks_.resize(particle_blocks_.size());
-  layer_slots_.resize(block_coords_.size());
-  {
-    std::vector<std::uint32_t>& fill = layer_fill_;
-    fill.assign(layer_pblock_start_.begin(), layer_pblock_start_.end() - 1);
-    for (std::size_t b = 0; b < particle_blocks_.size(); ++b)
-      layer_pblocks_[fill[particle_blocks_[b].coord(0)]++] = static_cast<std::uint32_t>(b);
-    fill.assign(layer_slot_start_.begin(), layer_slot_start_.end() - 1);
-    for (std::size_t slot = 0; slot < block_coords_.size(); ++slot)
-      layer_slots_[fill[block_coords_[slot](0)]++] = static_cast<std::uint32_t>(slot);
-  }
+  GroupByLayer(particle_blocks_.size(), [&](std::size_t b) { return particle_blocks_[b].coord(0); },
+               &layer_pblock_start_, &layer_pblocks_);
+  GroupByLayer(block_coords_.size(), [&](std::size_t slot) { return block_coords_[slot](0); },
+               &layer_slot_start_, &layer_slots_);
 
   // Capacity is kept across steps so pages are touched once.
   nodes_.resize(block_coords_.size() * kBlockNodes);

@@ -143,6 +143,11 @@ class SparseGrid {
     Vec3i coord;
     std::uint8_t reach, lo[2], hi[2];  // as in ParticleBlock, over this run
   };
+  // Counting sort of items 0..count-1 by layer_of(i) in [0, num_layers()), stable: *items
+  // grouped by layer, layer x at [(*start)[x], (*start)[x + 1]).
+  template <typename LayerOf>
+  void GroupByLayer(std::size_t count, LayerOf layer_of, std::vector<std::uint32_t>* start,
+                    std::vector<std::uint32_t>* items);
   // Appends the runs of equal keys among visit_[begin, end) to `runs` (cleared first).
   void ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const;
 

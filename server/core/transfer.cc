@@ -247,7 +247,6 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   }
 }
 
-
 // P2G (and the grid update with `update_grid`); with `g2p`, also G2P (which needs the grid
 // update): each odd layer's right after its P2G and update, the even layers' last.
 ParticleFault Transfers(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
@@ -315,10 +314,7 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
 #pragma omp critical(mpm_p2g_fault)
     {
       fault.Merge(local_fault);
-      if (g2p) {
-        g2p->max_speed = std::max(g2p->max_speed, local_g2p.max_speed);
-        g2p->fault.Merge(local_g2p.fault);
-      }
+      if (g2p) g2p->Merge(local_g2p);
     }
   }
   return fault;
@@ -353,10 +349,7 @@ GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGri
       GatherBlock(model, dt, blocks[bi], order, grid, ps, &local_result);
     }
 #pragma omp critical(mpm_g2p_result)
-    {
-      result.max_speed = std::max(result.max_speed, local_result.max_speed);
-      result.fault.Merge(local_result.fault);
-    }
+    result.Merge(local_result);
   }
   return result;
 }

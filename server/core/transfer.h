@@ -42,6 +42,10 @@ ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, 
 struct GridToParticleResult {
   Real max_speed = 0;  // m/s, largest |v_p| after the update
   ParticleFault fault;
+  void Merge(const GridToParticleResult& other) {
+    if (other.max_speed > max_speed) max_speed = other.max_speed;
+    fault.Merge(other.fault);
+  }
 };
 
 // G2P (seed 2.3): v_p = sum w_ip v_i, C_p = (4 / dx^2) sum w_ip v_i (x_i - x_p)^T,
