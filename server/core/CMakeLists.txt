@@ -2,6 +2,7 @@
 add_library(mpm_core
   diagnostics.cc
   grid_update.cc
+  layer_queue.cc
   material.cc
   particles.cc
   solver.cc

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <Eigen/LU>
+#include <omp.h>
 
 #include "core/bspline_weights.h"
 #include "core/constitutive/corotated.h"
@@ -13,6 +14,7 @@
 #include "core/constitutive/snow.h"
 #include "core/grid_update.h"
 #include "core/hot_kernel.h"
+#include "core/layer_queue.h"
 #include "core/node_lanes.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
@@ -255,28 +257,26 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
   const auto& order = grid->order();
   Particles& ps = *particles;
   const int layers = grid->num_layers();
-  const int tasks = layers / 2 + 1;
-  // Tasks of each phase, the most particles first, so the last ones to start are short.
-  std::vector<int> by_size[2];
-  for (int phase = 0; phase < 2; ++phase) {
-    auto particles_in = [&](int t) {
-      const int x = 2 * t - phase;
-      return x >= 0 && x < layers ? grid->layer_particles(x) : 0u;
-    };
-    by_size[phase].resize(std::size_t(tasks));
-    for (int t = 0; t < tasks; ++t) by_size[phase][std::size_t(t)] = t;
-    std::stable_sort(by_size[phase].begin(), by_size[phase].end(),
-                     [&](int a, int b) { return particles_in(a) > particles_in(b); });
+  // Phase 0 takes the even layers of particle blocks, phase 1 the odd ones from -1 (which
+  // only updates grid layer 0); the even layers' G2P follows. LayerQueue gives each thread a
+  // contiguous run of layers, so the grid layers its neighbouring layers share and its
+  // particles stay in its caches from phase to phase. Work: the layer's particles.
+  std::vector<int> items[2];
+  std::vector<std::uint64_t> work[2];
+  for (int x = -1; x < layers; ++x) {
+    items[x & 1].push_back(x);
+    work[x & 1].push_back(x >= 0 ? grid->layer_particles(x) + 1 : 1);
   }
+  LayerQueue queues[3];
   ParticleFault fault;
 
 #pragma omp parallel
   {
     // Each particle block scatters into this thread's buffer (it stays in L1), which is then
-    // added to the grid. Phase 0 takes the even layers of particle blocks, phase 1 the odd
-    // ones; a layer reaches grid layers x and x + 1 only, so the layers of a phase never share
-    // a node, and each layer is one task in index order. Every node thus sums its sources in
-    // the same order (even layer, then odd; index order within) for any thread count.
+    // added to the grid. A layer reaches grid layers x and x + 1 only, so the layers of a
+    // phase never share a node, and each layer is one task in index order. Every node thus
+    // sums its sources in the same order (even layer, then odd; index order within) for any
+    // thread count and any hand-out of layers to threads.
     alignas(64) LocalBuffer local;
     ParticleFault local_fault;
     GridToParticleResult local_g2p;
@@ -284,33 +284,31 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
       for (const std::uint32_t b : grid->layer_pblocks(x))
         GatherBlock(model, dt, blocks[b], order, *grid, ps, &local_g2p);
     };
+    const int thread = omp_get_thread_num();
+#pragma omp single
+    for (int q = 0; q < 3; ++q) queues[q].Reset(items[q & 1], work[q & 1], omp_get_num_threads());
     for (int phase = 0; phase < 2; ++phase) {
-#pragma omp for schedule(dynamic, 1)
-      for (int i = 0; i < tasks; ++i) {
-        const int x = 2 * by_size[phase][std::size_t(i)] - phase;  // particle block layer
-        if (x >= 0 && x < layers)
+      for (int x; (x = queues[phase].Next(thread)) != LayerQueue::kNone;) {
+        if (x >= 0)
           for (const std::uint32_t b : grid->layer_pblocks(x)) {
             ScatterBlock(model, dt, blocks[b], order, ps, &local, &local_fault);
             FlushBlock(blocks[b], static_cast<int>(b), local, grid);
           }
+        if (phase == 0) continue;
         // After phase 1's layer x, grid layers x and x + 1 have all their sources (layers x - 1
         // and x, and x and x + 1): update them while they are in this core's cache.
-        if (phase == 1 && update_grid)
+        if (update_grid)
           for (int gx = std::max(x, 0); gx <= std::min(x + 1, layers - 1); ++gx)
             for (const std::uint32_t slot : grid->layer_slots(gx))
               UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot));
         // Grid layers x and x + 1 are all this layer's G2P reads, and its particles are in
         // cache too.
-        if (phase == 1 && g2p && x >= 0 && x < layers) gather_layer(x);
+        if (g2p && x >= 0) gather_layer(x);
       }
+#pragma omp barrier
     }
-    if (g2p) {
-#pragma omp for schedule(dynamic, 1)
-      for (int i = 0; i < tasks; ++i) {
-        const int x = 2 * by_size[0][std::size_t(i)];
-        if (x < layers) gather_layer(x);
-      }
-    }
+    if (g2p)
+      for (int x; (x = queues[2].Next(thread)) != LayerQueue::kNone;) gather_layer(x);
 #pragma omp critical(mpm_p2g_fault)
     {
       fault.Merge(local_fault);
