@@ -16,4 +16,4 @@ target_link_libraries(mpm_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE m
 target_compile_definitions(mpm_core PUBLIC $<$<BOOL:${MPM_DOUBLE}>:MPM_DOUBLE>)
 # The AVX-512 clones (hot_kernel.h) pass 64-byte rows (node_lanes.h) between inlined helpers;
 # GCC's note that such returns change the ABI without AVX-512 does not apply to inlined code.
-set_source_files_properties(transfer.cc grid_update.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+set_source_files_properties(transfer.cc grid_update.cc sparse_grid.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)

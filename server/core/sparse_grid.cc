@@ -5,7 +5,35 @@
 
 #include <omp.h>
 
+#include "core/hot_kernel.h"
+
 namespace mpm {
+namespace {
+
+// For the particles visit[begin, end): the packed coordinate (SparseGrid::PackCoord) of the
+// block holding each one's stencil base node (truncation is the floor: x / dx >= 0.5), and a
+// bit 4 a + b for base b within the block along axis a. Compiled for AVX2 and AVX-512 too,
+// where the loop vectorizes (gathered positions).
+MPM_HOT_KERNEL void BinParticles(const Vec3* __restrict x, const std::uint32_t* __restrict visit,
+                                 std::size_t begin, std::size_t end, Real inv_dx,
+                                 std::uint64_t* __restrict keys,
+                                 std::uint16_t* __restrict bases) {
+  static_assert(kBlockWidth == 4, "4 bits of stencil base per axis");
+  static_assert(sizeof(Vec3) == 3 * sizeof(Real), "positions are packed");
+  const Real* xs = x->data();  // 3 Reals per particle
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::uint32_t at = 3 * visit[i];
+    const int b0 = static_cast<int>(xs[at] * inv_dx - Real(0.5));
+    const int b1 = static_cast<int>(xs[at + 1] * inv_dx - Real(0.5));
+    const int b2 = static_cast<int>(xs[at + 2] * inv_dx - Real(0.5));
+    keys[i] = std::uint64_t(b0 >> kBlockBits) << 42 | std::uint64_t(b1 >> kBlockBits) << 21 |
+              std::uint64_t(b2 >> kBlockBits);
+    bases[i] = static_cast<std::uint16_t>(1u << (b0 & 3) | 1u << (4 + (b1 & 3)) |
+                                          1u << (8 + (b2 & 3)));
+  }
+}
+
+}  // namespace
 
 void SparseGrid::Configure(const Vec3i& resolution) {
   if (resolution == resolution_) return;
@@ -24,6 +52,7 @@ int SparseGrid::AddBlock(const Vec3i& block) {
     block_coords_.push_back(block);
     pblock_of_slot_.push_back(-1);
     sources_.push_back({-1, -1, -1, -1, -1, -1, -1, -1});
+    first_by_parity_.push_back({-1, -1});
   }
   return slot;
 }
@@ -54,7 +83,7 @@ void SparseGrid::GroupByLayer(std::size_t count, LayerOf layer_of,
 void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
   runs->clear();
   for (std::size_t i = begin; i < end;) {
-    const std::int64_t key = keys_[i];
+    const std::uint64_t key = keys_[i];
     unsigned bases = 0;
     std::size_t q = i;
     for (; q < end && keys_[q] == key; ++q) bases |= bases_[q];
@@ -65,7 +94,7 @@ void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* 
     r.begin = static_cast<std::uint32_t>(i);
     r.end = static_cast<std::uint32_t>(q);
     r.pblock = -1;
-    r.coord = Decode(key);
+    r.coord = UnpackCoord(key);
     r.reach = static_cast<std::uint8_t>((bx > 3) << 2 | (by > 3) << 1 | (bz > 3));
     r.lo[0] = static_cast<std::uint8_t>(__builtin_ctz(bx));
     r.lo[1] = static_cast<std::uint8_t>(__builtin_ctz(by));
@@ -81,6 +110,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   block_coords_.clear();
   pblock_of_slot_.clear();
   sources_.clear();
+  first_by_parity_.clear();
   particle_blocks_.clear();
 
   const std::size_t n = x.size();
@@ -108,18 +138,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     runs_.resize(std::size_t(nt));
     const std::size_t begin = n * std::size_t(t) / std::size_t(nt);
     const std::size_t end = n * std::size_t(t + 1) / std::size_t(nt);
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3& xp = x[visit_[i]];
-      Vec3i block;
-      unsigned bases = 0;
-      for (int a = 0; a < 3; ++a) {
-        const int base = static_cast<int>(xp(a) * inv_dx - Real(0.5));
-        block(a) = base >> kBlockBits;
-        bases |= 1u << (4 * a + (base & (kBlockWidth - 1)));
-      }
-      keys_[i] = Key(block);
-      bases_[i] = static_cast<std::uint16_t>(bases);
-    }
+    BinParticles(x.data(), visit_.data(), begin, end, inv_dx, keys_.data(), bases_.data());
     ScanRuns(begin, end, &runs_[std::size_t(t)]);
   }
 
@@ -164,30 +183,28 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
       fill += end - begin;
     }
 
-  // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each.
+  // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each and,
+  // per parity of the source's layer, the first (lowest-index) source: blocks come in index
+  // order, so the first one recorded. Sources in the even layer come first in P2G.
   for (std::size_t i = 0; i < particle_blocks_.size(); ++i) {
+    ParticleBlock& pb = particle_blocks_[i];
+    const int parity = pb.coord(0) & 1;
     for (int nb = 0; nb < 8; ++nb) {
-      if (nb & ~particle_blocks_[i].reach) {
-        particle_blocks_[i].neighbor[nb] = -1;
+      if (nb & ~pb.reach) {
+        pb.neighbor[nb] = -1;
         continue;
       }
       const Vec3i shift(nb >> 2, (nb >> 1) & 1, nb & 1);
-      const int slot = AddBlock(particle_blocks_[i].coord + shift);
-      particle_blocks_[i].neighbor[nb] = slot;
+      const int slot = AddBlock(pb.coord + shift);
+      pb.neighbor[nb] = slot;
       sources_[slot][nb] = static_cast<std::int32_t>(i);
+      std::int32_t& first = first_by_parity_[slot][parity];
+      if (first < 0) first = static_cast<std::int32_t>(i);
     }
   }
-
-  // The source that writes each grid block first: sources in the even layer come first.
   first_source_.resize(block_coords_.size());
   for (std::size_t slot = 0; slot < block_coords_.size(); ++slot) {
-    std::int32_t first[2] = {-1, -1};  // per parity of the source's layer
-    for (int nb = 0; nb < 8; ++nb) {
-      const std::int32_t src = sources_[slot][nb];
-      if (src < 0) continue;
-      std::int32_t& f = first[(block_coords_[slot](0) - (nb >> 2)) & 1];
-      if (f < 0 || src < f) f = src;
-    }
+    const auto& first = first_by_parity_[slot];
     first_source_[slot] = first[0] >= 0 ? first[0] : first[1];
   }
 
@@ -207,7 +224,7 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
 void SparseGrid::SpatialOrder(std::vector<std::uint32_t>* order) const {
   sorted_.clear();
   for (std::size_t b = 0; b < particle_blocks_.size(); ++b)
-    sorted_.emplace_back(Key(particle_blocks_[b].coord), static_cast<std::int32_t>(b));
+    sorted_.emplace_back(PackCoord(particle_blocks_[b].coord), static_cast<std::int32_t>(b));
   std::sort(sorted_.begin(), sorted_.end());
   order->clear();
   for (const auto& [key, b] : sorted_) {

@@ -70,6 +70,17 @@ class SparseGrid {
     std::uint8_t hi[2] = {kScatterWidth, kScatterWidth};
   };
 
+  // A block coordinate (each in [0, 2^21)) packed into 21 bits per axis, x highest: equal for
+  // equal blocks, ordered as (x, y, z), and unpacked with shifts.
+  static std::uint64_t PackCoord(const Vec3i& b) {
+    return std::uint64_t(b(0)) << 42 | std::uint64_t(b(1)) << 21 | std::uint64_t(b(2));
+  }
+  static Vec3i UnpackCoord(std::uint64_t key) {
+    constexpr std::uint64_t kMask = (std::uint64_t(1) << 21) - 1;
+    return Vec3i(static_cast<int>(key >> 42), static_cast<int>(key >> 21 & kMask),
+                 static_cast<int>(key & kMask));
+  }
+
   // Sizes the block table for a domain of `resolution` cells per axis (nodes 0..resolution).
   void Configure(const Vec3i& resolution);
 
@@ -127,13 +138,9 @@ class SparseGrid {
   const Vec3i& resolution() const { return resolution_; }
 
  private:
+  // Index of a block in the dense table.
   std::int64_t Key(const Vec3i& block) const {
     return (std::int64_t(block(0)) * blocks_(1) + block(1)) * blocks_(2) + block(2);
-  }
-  Vec3i Decode(std::int64_t key) const {
-    const int k = static_cast<int>(key % blocks_(2));
-    key /= blocks_(2);
-    return Vec3i(static_cast<int>(key / blocks_(1)), static_cast<int>(key % blocks_(1)), k);
   }
   int AddBlock(const Vec3i& block);
 
@@ -166,14 +173,15 @@ class SparseGrid {
   std::vector<std::uint32_t> layer_pblocks_, layer_pblock_start_, layer_particles_;
   std::vector<std::uint32_t> layer_slots_, layer_slot_start_;
   std::vector<std::int32_t> first_source_;  // per grid slot
+  std::vector<std::array<std::int32_t, 2>> first_by_parity_;  // per grid slot; scratch
   std::vector<std::uint32_t> layer_fill_;   // scratch
-  std::vector<std::int64_t> keys_;  // per visited particle: block key, scratch
+  std::vector<std::uint64_t> keys_;  // per visited particle: PackCoord of its block, scratch
   // Per visited particle: bit 4 a + b set for stencil base b (0..3) within its block along
   // axis a.
   std::vector<std::uint16_t> bases_;
   static_assert(kBlockWidth == 4, "bases_ packs 4 bits per axis");
   std::vector<std::vector<Run>> runs_;  // per OpenMP thread, in particle order; scratch
-  mutable std::vector<std::pair<std::int64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
+  mutable std::vector<std::pair<std::uint64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
 };
 
 }  // namespace mpm
