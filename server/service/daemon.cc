@@ -114,7 +114,11 @@ void Daemon::Shutdown() {
   const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (service_->active_calls() > 0 && std::chrono::steady_clock::now() < grace)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  server_->Shutdown(std::chrono::system_clock::now());
+  // A handler that has returned may still be sending its status; a call cancelled at that
+  // moment would end with gRPC's own UNAVAILABLE "Cancelling all calls" instead of ours.
+  // kStatusFlush lets those finish (with a client connected, Shutdown waits all of it).
+  constexpr auto kStatusFlush = std::chrono::milliseconds(250);
+  server_->Shutdown(std::chrono::system_clock::now() + kStatusFlush);
   Log(LogLevel::kInfo, "mpmd stopped");
 }
 
