@@ -29,8 +29,6 @@ class LayerQueue {
   // handed out exactly once. Thread-safe.
   int Next(int t);
 
-  int threads() const { return threads_; }
-
  private:
   // Items [left, right) of a run not yet taken, packed as left | right << 32, on its own
   // cache line.

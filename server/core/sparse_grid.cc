@@ -26,8 +26,7 @@ MPM_HOT_KERNEL void BinParticles(const Vec3* __restrict x, const std::uint32_t* 
     const int b0 = static_cast<int>(xs[at] * inv_dx - Real(0.5));
     const int b1 = static_cast<int>(xs[at + 1] * inv_dx - Real(0.5));
     const int b2 = static_cast<int>(xs[at + 2] * inv_dx - Real(0.5));
-    keys[i] = std::uint64_t(b0 >> kBlockBits) << 42 | std::uint64_t(b1 >> kBlockBits) << 21 |
-              std::uint64_t(b2 >> kBlockBits);
+    keys[i] = SparseGrid::PackCoord(Vec3i(b0 >> kBlockBits, b1 >> kBlockBits, b2 >> kBlockBits));
     bases[i] = static_cast<std::uint16_t>(1u << (b0 & 3) | 1u << (4 + (b1 & 3)) |
                                           1u << (8 + (b2 & 3)));
   }
