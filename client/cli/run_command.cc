@@ -114,6 +114,7 @@ int RunLocal(const RunOptions& o) {
 
   RunnerOptions run;
   run.last_frame = frames;
+  run.max_memory_bytes = build.limits.max_session_memory;
   int exit_code = kExitOk;
   const auto start = std::chrono::steady_clock::now();
   const RunResult result = RunFrames(&scene, run, [&](const FrameReport& r) {

@@ -28,4 +28,10 @@ struct CacheAlignedAllocator {
 template <typename T>
 using CacheAlignedVector = std::vector<T, CacheAlignedAllocator<T>>;
 
+// Bytes a vector has allocated (its capacity), for memory accounting.
+template <typename T, typename A>
+std::size_t CapacityBytes(const std::vector<T, A>& v) {
+  return v.capacity() * sizeof(T);
+}
+
 }  // namespace mpm

@@ -1,5 +1,7 @@
 #include "core/particles.h"
 
+#include "core/cache_aligned.h"
+
 namespace mpm {
 
 void Particles::Add(const Vec3& position, const Vec3& velocity, Real particle_mass, Real volume,
@@ -27,6 +29,12 @@ void Gather(const std::vector<std::uint32_t>& order, std::vector<T>* a, std::vec
   a->swap(*scratch);
 }
 }  // namespace
+
+std::size_t Particles::bytes() const {
+  return CapacityBytes(x) + CapacityBytes(v) + CapacityBytes(c) + CapacityBytes(f) +
+         CapacityBytes(jp) + CapacityBytes(j) + CapacityBytes(mass) + CapacityBytes(vol0) +
+         CapacityBytes(material) + CapacityBytes(object) + CapacityBytes(id);
+}
 
 void Particles::Permute(const std::vector<std::uint32_t>& order, Particles* s) {
   Gather(order, &x, &s->x);

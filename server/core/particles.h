@@ -27,6 +27,8 @@ struct Particles {
   std::vector<std::uint32_t> id;        // index in the scene's original order (a permutation)
 
   std::size_t size() const { return x.size(); }
+  // Bytes the arrays have allocated (capacities).
+  std::size_t bytes() const;
 
   // Appends one particle with F = I, C = 0, J = Jp = 1 and the next id.
   void Add(const Vec3& position, const Vec3& velocity, Real particle_mass, Real volume,

@@ -34,6 +34,11 @@ struct Workspace {
   bool fuse_transfers = true;
   Real max_speed = 0;  // m/s after the last substep's G2P
   StageTimes times;
+
+  // Bytes its buffers have allocated (the grid, the sort scratch).
+  std::size_t bytes() const {
+    return grid.bytes() + sort_scratch.bytes() + sort_order.capacity() * sizeof(std::uint32_t);
+  }
 };
 
 // One substep of length dt (s). Preconditions: ValidateModel and ValidateState hold.

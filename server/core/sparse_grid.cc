@@ -44,6 +44,19 @@ void SparseGrid::Configure(const Vec3i& resolution) {
   reuse_order_ = false;
 }
 
+std::size_t SparseGrid::bytes() const {
+  std::size_t runs = CapacityBytes(runs_);
+  for (const auto& r : runs_) runs += CapacityBytes(r);
+  return runs + CapacityBytes(slot_of_key_) + CapacityBytes(pblock_of_slot_) +
+         CapacityBytes(block_coords_) + CapacityBytes(nodes_) + CapacityBytes(particle_blocks_) +
+         CapacityBytes(order_) + CapacityBytes(visit_) + CapacityBytes(sources_) +
+         CapacityBytes(layer_pblocks_) + CapacityBytes(layer_pblock_start_) +
+         CapacityBytes(layer_particles_) + CapacityBytes(layer_slots_) +
+         CapacityBytes(layer_slot_start_) + CapacityBytes(first_source_) +
+         CapacityBytes(first_by_parity_) + CapacityBytes(layer_fill_) + CapacityBytes(keys_) +
+         CapacityBytes(bases_) + CapacityBytes(sorted_);
+}
+
 int SparseGrid::AddBlock(const Vec3i& block) {
   std::int32_t& slot = slot_of_key_[Key(block)];
   if (slot < 0) {

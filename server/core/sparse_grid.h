@@ -136,6 +136,8 @@ class SparseGrid {
   int FindBlock(const Vec3i& node) const;
 
   const Vec3i& resolution() const { return resolution_; }
+  // Bytes its arrays have allocated (capacities): nodes, tables and scratch.
+  std::size_t bytes() const;
 
  private:
   // Index of a block in the dense table.

@@ -18,6 +18,12 @@ RunResult Cancelled(Status status, std::int64_t frame) {
   return {RunEnd::kCancelled, std::move(status), frame};
 }
 
+Status OverMemory(std::size_t bytes, std::size_t limit) {
+  return {StatusCode::kResourceExhausted,
+          "memory: the run holds " + std::to_string(bytes) +
+              " bytes (particles, grid, one frame), above the limit " + std::to_string(limit)};
+}
+
 }  // namespace
 
 RunResult RunFrames(SceneSetup* scene, const RunnerOptions& options, const FrameFn& on_frame) {
@@ -44,12 +50,17 @@ RunResult RunFrames(SceneSetup* scene, const RunnerOptions& options, const Frame
       return false;
     }
     const std::int64_t index = frame->index;
+    report.memory_bytes = state.particles.bytes() + workspace.bytes() + frame->Bytes();
     report.frame = std::move(frame);
     report.state = &state;
     report.checkpoint_due = options.checkpoint_every > 0 && index > 0 &&
                             index % options.checkpoint_every == 0 && index < options.last_frame;
-    if (on_frame(report)) return true;
-    *end = RunResult{RunEnd::kStopped, Status::Ok(), index};
+    if (!on_frame(report)) {
+      *end = RunResult{RunEnd::kStopped, Status::Ok(), index};
+      return false;
+    }
+    if (options.max_memory_bytes == 0 || report.memory_bytes <= options.max_memory_bytes) return true;
+    *end = RunResult{RunEnd::kFailed, OverMemory(report.memory_bytes, options.max_memory_bytes), index + 1};
     return false;
   };
 

@@ -31,6 +31,11 @@ struct RunnerOptions {
   // Interrupt check (empty: none), asked before the first frame, before each advance, between
   // substeps and within meshing. True ends the run CANCELLED; it may block (a session's pause).
   CancelFn cancelled;
+  // Bytes the run may hold: the state's particle arrays, the solver's workspace (grid, sort
+  // scratch) and the frame just built, counted by their allocations after each frame (the
+  // mesher's buffers are not counted). Above it the run ends kFailed with RESOURCE_EXHAUSTED
+  // once that frame has been handed over. 0: no limit.
+  std::size_t max_memory_bytes = 0;
 };
 
 // One produced frame, as the callback sees it.
@@ -43,6 +48,7 @@ struct FrameReport {
   double advance_seconds = 0;
   std::int64_t substeps = 0;
   bool checkpoint_due = false;         // see RunnerOptions::checkpoint_every
+  std::size_t memory_bytes = 0;        // what RunnerOptions::max_memory_bytes counts, now
 };
 
 // Returns false to stop the run after this frame (e.g. the frame store refused it, or the

@@ -201,5 +201,38 @@ TEST(RunnerTest, EngineFailureNamesTheFrame) {
   EXPECT_EQ(produced, 1);
 }
 
+// The memory held (particle arrays, workspace, the frame) is reported with each frame; past
+// max_memory_bytes the run ends RESOURCE_EXHAUSTED after handing over the frame that crossed it.
+TEST(RunnerTest, MemoryLimitEndsTheRunOnceTheFrameIsHandedOver) {
+  SceneSetup scene = Build(test::TwoBoxes());
+  const std::size_t n = scene.state.particles.size();
+  RunnerOptions options;
+  options.last_frame = 3;
+  std::vector<std::size_t> held;
+  RunResult r = RunFrames(&scene, options, [&](const FrameReport& f) {
+    held.push_back(f.memory_bytes);
+    return true;
+  });
+  ASSERT_EQ(r.end, RunEnd::kLastFrame);
+  ASSERT_EQ(held.size(), 4u);
+  // At least the particles' own arrays (x, v, C, F, ...) and the frame's positions; frame 0 is
+  // built before any substep, so the grid comes with frame 1.
+  const std::size_t per_particle = sizeof(Vec3) * 2 + sizeof(Mat3) * 2 + sizeof(Real) * 4 + 2 + 2 + 4;
+  EXPECT_GE(held[0], n * (per_particle + 12));
+  EXPECT_GT(held[1], held[0]);
+
+  SceneSetup again = Build(test::TwoBoxes());
+  options.max_memory_bytes = held[0];  // frame 0 fits; frame 1 (with the grid) does not
+  int frames = 0;
+  r = RunFrames(&again, options, [&](const FrameReport&) { return ++frames, true; });
+  EXPECT_EQ(r.end, RunEnd::kFailed);
+  EXPECT_EQ(r.status.code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(r.frame, 2);  // the frame not produced
+  EXPECT_EQ(frames, 2);   // frames 0 and 1 were handed over
+  EXPECT_EQ(r.status.message(), "memory: the run holds " + std::to_string(held[1]) +
+                                    " bytes (particles, grid, one frame), above the limit " +
+                                    std::to_string(held[0]));
+}
+
 }  // namespace
 }  // namespace mpm
