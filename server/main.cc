@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
       ->capture_default_str()->transform(CLI::AsSizeValue(false));
   app.add_option("--frame-memory", o.frame_memory, "Bytes of frames kept in memory, all sessions, e.g. 2GiB")
       ->capture_default_str()->transform(CLI::AsSizeValue(false));
+  int admission_wait_ms = static_cast<int>(o.service.admission_wait.count());
+  app.add_option("--admission-wait-ms", admission_wait_ms,
+                 "How long CreateSession waits for a scene's admission (meshes loaded, cost "
+                 "estimated) to answer a refusal itself; a later refusal ends the session FAILED")
+      ->capture_default_str()->check(CLI::Range(0, 60000));
   app.add_option("--data-dir", o.data_dir,
                  "Keep every frame, session and checkpoint on disk here; recover them on start");
   app.add_option("--checkpoint-every", o.durability.checkpoint_every,
@@ -105,6 +110,7 @@ int main(int argc, char** argv) {
   gpr_set_log_function(GrpcLog);
   o.on_shutdown = on_shutdown == "finish" ? mpm::ShutdownMode::kFinish : mpm::ShutdownMode::kCancel;
   o.shutdown_timeout = std::chrono::milliseconds(static_cast<long long>(shutdown_timeout * 1000));
+  o.service.admission_wait = std::chrono::milliseconds(admission_wait_ms);
 
   // Signals go to the waiter thread only (blocked everywhere before any thread starts).
   sigset_t signals;

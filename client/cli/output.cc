@@ -67,6 +67,7 @@ std::string SessionDetails(const v1::Session& s) {
                                           : std::to_string(s.oldest_frame()) + ".." + std::to_string(s.newest_frame()));
   add("meshing", s.meshing() ? "yes" : "no");
   for (const auto& [k, v] : s.labels()) add("label", k + "=" + v);
+  for (const std::string& w : s.warnings()) add("warning", w);
   if (!s.error().empty()) add("error", s.error());
   return out;
 }

@@ -104,7 +104,7 @@ int List(Connection& c, const std::string& state) {
   if (!state.empty()) {
     v1::SessionState st;
     if (!v1::SessionState_Parse(state, &st) || st == v1::SESSION_STATE_UNSPECIFIED) {
-      std::fprintf(stderr, "mpmctl list: --state: \"%s\" is not one of QUEUED, RUNNING, PAUSED, COMPLETED, FAILED, CANCELLED\n",
+      std::fprintf(stderr, "mpmctl list: --state: \"%s\" is not one of QUEUED, BUILDING, RUNNING, PAUSED, COMPLETED, FAILED, CANCELLED\n",
                    state.c_str());
       return kExitUsage;
     }

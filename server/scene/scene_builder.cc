@@ -184,18 +184,19 @@ Status SampleObject(const v1::Object& o, const std::string& field, const SceneBu
 
 std::int64_t SamplerRuns() { return sampler_runs.load(); }
 
-Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSetup* setup,
-                  std::vector<std::string>* warnings) {
-  if (Status s = ValidateScene(scene, options.limits); !s.ok()) return s;
-  *setup = SceneSetup{};
-  Model& m = setup->model;
+SceneBuilder::SceneBuilder(v1::Scene scene, SceneBuildOptions options)
+    : scene_(std::move(scene)), options_(std::move(options)) {}
+
+Status SceneBuilder::Plan() {
+  if (Status s = ValidateScene(scene_, options_.limits); !s.ok()) return s;
+  plan_ = SceneSetup{};
+  Model& m = plan_.model;
 
   // Domain: dx from the longest axis.
-  const v1::Domain& d = scene.domain();
+  const v1::Domain& d = scene_.domain();
   const SceneGrid grid = SceneGridOf(d);
-  const double dx = grid.dx;
   m.resolution = grid.cells;
-  m.dx = Real(dx);
+  m.dx = Real(grid.dx);
   m.bound = d.has_boundary_cells() ? int(d.boundary_cells()) : defaults::kBoundaryCells;
   for (int a = 0; a < 3; ++a)
     if (2 * m.bound + 2 >= m.resolution(a))
@@ -206,12 +207,12 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
   const v1::Wall* faces[] = {&f.x_min(), &f.x_max(), &f.y_min(), &f.y_max(), &f.z_min(), &f.z_max()};
   const bool has_face[] = {f.has_x_min(), f.has_x_max(), f.has_y_min(), f.has_y_max(), f.has_z_min(), f.has_z_max()};
   for (int i = 0; i < 6; ++i) m.walls[i] = ToWall(has_face[i] ? *faces[i] : d.walls());
-  if (scene.has_gravity()) m.gravity = ToVec(scene.gravity()).cast<Real>();
+  if (scene_.has_gravity()) m.gravity = ToVec(scene_.gravity()).cast<Real>();
 
   // Time.
-  const v1::Time& t = scene.time();
+  const v1::Time& t = scene_.time();
   if (t.has_frame_duration()) m.frame_dt = t.frame_duration();
-  if (t.has_frames()) setup->frames = t.frames();
+  if (t.has_frames()) plan_.frames = t.frames();
   if (t.has_cfl()) {
     m.time_step.mode = TimeStepMode::kCfl;
     if (t.cfl().has_cfl()) m.time_step.cfl = t.cfl().cfl();
@@ -221,50 +222,87 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
     m.time_step.dt = t.fixed().dt();
   }
 
+  // Output.
+  const v1::Output& out = scene_.output();
+  for (int a : out.attributes()) {
+    plan_.output.velocity |= a == v1::Output::VELOCITY;
+    plan_.output.material |= a == v1::Output::MATERIAL;
+    plan_.output.object |= a == v1::Output::OBJECT;
+  }
+  plan_.output.meshing = out.meshing();
+  if (out.has_mesh_resolution()) plan_.output.mesh_resolution = int(out.mesh_resolution());
+  if (out.has_iso_level()) plan_.output.iso_level = out.iso_level();
+  if (out.has_mesh_smoothing()) plan_.output.mesh_smoothing = int(out.mesh_smoothing());
   // Materials by name: the seed's three, then the scene's.
   std::map<std::string, NamedMaterial> named{{"fluid", {SeedFluid(), defaults::kDensity}},
                                              {"elastic", {SeedElastic(), defaults::kDensity}},
                                              {"snow", {SeedSnow(), defaults::kDensity}}};
-  for (const v1::Material& sm : scene.materials())
+  for (const v1::Material& sm : scene_.materials())
     named[sm.name()] = {ToMaterial(sm.name(), sm, Material{}),
                         sm.has_density() ? sm.density() : defaults::kDensity};
 
-  // Meshes loaded (cheap), then admission (admission.h) before any sampling.
-  std::vector<TriMesh> meshes(scene.objects_size());
-  std::vector<std::string> sources(scene.objects_size());
-  for (int i = 0; i < scene.objects_size(); ++i)
-    if (Status s = LoadObjectMesh(scene.objects(i), "objects[" + std::to_string(i) + "]", options,
-                                  &meshes[i], &sources[i], warnings);
-        !s.ok())
-      return s;
-  if (Status s = AdmitScene(scene, meshes, options.limits, nullptr); !s.ok()) return s;
-
   // Objects: one material table entry per object (so overrides never leak between objects).
   m.materials.clear();
-  std::size_t total = 0;
-  std::vector<std::vector<Vec3d>> object_points(scene.objects_size());
-  for (int i = 0; i < scene.objects_size(); ++i) {
-    const v1::Object& o = scene.objects(i);
-    const std::string field = "objects[" + std::to_string(i) + "]";
+  densities_.clear();
+  for (const v1::Object& o : scene_.objects()) {
     const NamedMaterial& nm = named.at(o.material());
     Material mat = nm.material;
     if (o.has_material_overrides()) mat = ToMaterial(mat.name, o.material_overrides(), mat);
     m.materials.push_back(mat);
-    double volume = 0;
-    std::vector<Vec3d>& points = object_points[i];
-    if (Status s = SampleObject(o, field, options, dx, ObjectSeed(scene.seed(), i),
-                                std::move(meshes[i]), sources[i], &points,
-                                &volume, warnings);
-        !s.ok())
-      return s;
-    total += points.size();
-    if (total > options.limits.max_particles)
-      return {StatusCode::kResourceExhausted,
-              field + ": the scene reaches " + std::to_string(total) +
-                  " particles, above the limit " + std::to_string(options.limits.max_particles)};
     double rho = nm.density;
     if (o.material_overrides().has_density()) rho = o.material_overrides().density();
     if (o.has_density()) rho = o.density();
+    densities_.push_back(rho);
+    plan_.object_names.push_back(o.name());
+    plan_.object_materials.push_back(o.material());
+  }
+  step_ = Step::kPlanned;
+  return Status::Ok();
+}
+
+Status SceneBuilder::Admit(std::vector<std::string>* warnings) {
+  if (step_ != Step::kPlanned) return InternalError("SceneBuilder::Admit before Plan");
+  // Meshes loaded (cheap), then admission (admission.h) before any sampling.
+  meshes_.assign(scene_.objects_size(), TriMesh{});
+  sources_.assign(scene_.objects_size(), std::string{});
+  for (int i = 0; i < scene_.objects_size(); ++i)
+    if (Status s = LoadObjectMesh(scene_.objects(i), "objects[" + std::to_string(i) + "]", options_,
+                                  &meshes_[i], &sources_[i], warnings);
+        !s.ok())
+      return s;
+  if (Status s = AdmitScene(scene_, meshes_, options_.limits, nullptr); !s.ok()) return s;
+  // The loaded meshes are all Sample needs: embedded bytes are freed now.
+  for (v1::Object& o : *scene_.mutable_objects())
+    if (o.has_mesh()) o.mutable_mesh()->clear_data();
+  step_ = Step::kAdmitted;
+  return Status::Ok();
+}
+
+Status SceneBuilder::Sample(SceneSetup* setup, std::vector<std::string>* warnings,
+                            CancelFn cancelled) {
+  if (step_ != Step::kAdmitted) return InternalError("SceneBuilder::Sample before Admit");
+  if (cancelled) options_.cancelled = std::move(cancelled);
+  step_ = Step::kSampled;
+  *setup = std::move(plan_);
+  Model& m = setup->model;
+  const double dx = m.dx;
+
+  std::size_t total = 0;
+  for (int i = 0; i < scene_.objects_size(); ++i) {
+    const v1::Object& o = scene_.objects(i);
+    const std::string field = "objects[" + std::to_string(i) + "]";
+    double volume = 0;
+    std::vector<Vec3d> points;
+    if (Status s = SampleObject(o, field, options_, dx, ObjectSeed(scene_.seed(), i),
+                                std::move(meshes_[i]), sources_[i], &points, &volume, warnings);
+        !s.ok())
+      return s;
+    total += points.size();
+    if (total > options_.limits.max_particles)
+      return {StatusCode::kResourceExhausted,
+              field + ": the scene reaches " + std::to_string(total) +
+                  " particles, above the limit " + std::to_string(options_.limits.max_particles)};
+    const double rho = densities_[i];
     const Vec3d lo = Vec3d::Constant(0.5 * dx);
     const Vec3d hi = (m.resolution.cast<double>() - Vec3d::Constant(0.5)) * dx;
     std::size_t outside = 0;
@@ -281,24 +319,19 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
     for (const Vec3d& x : points)
       setup->state.particles.Add(x.cast<Real>(), velocity, Real(rho * volume), Real(volume),
                                  static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(i));
-    setup->object_names.push_back(o.name());
-    setup->object_materials.push_back(o.material());
   }
 
-  // Output.
-  const v1::Output& out = scene.output();
-  for (int a : out.attributes()) {
-    setup->output.velocity |= a == v1::Output::VELOCITY;
-    setup->output.material |= a == v1::Output::MATERIAL;
-    setup->output.object |= a == v1::Output::OBJECT;
-  }
-  setup->output.meshing = out.meshing();
-  if (out.has_mesh_resolution()) setup->output.mesh_resolution = int(out.mesh_resolution());
-  if (out.has_iso_level()) setup->output.iso_level = out.iso_level();
-  if (out.has_mesh_smoothing()) setup->output.mesh_smoothing = int(out.mesh_smoothing());
 
   if (Status s = ValidateModel(m); !s.ok()) return InternalError("model: " + s.message());
   return ValidateState(m, setup->state);
+}
+
+Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSetup* setup,
+                  std::vector<std::string>* warnings) {
+  SceneBuilder builder(scene, options);
+  if (Status s = builder.Plan(); !s.ok()) return s;
+  if (Status s = builder.Admit(warnings); !s.ok()) return s;
+  return builder.Sample(setup, warnings);
 }
 
 }  // namespace mpm

@@ -12,6 +12,7 @@
 
 #include "base/cancel.h"
 #include "base/status.h"
+#include "geometry/tri_mesh.h"
 #include "mpm/v1/scene.pb.h"
 #include "scene/mesh_resolver.h"
 #include "scene/scene_limits.h"
@@ -33,8 +34,38 @@ struct SceneBuildOptions {
   CancelFn cancelled;
 };
 
-// Builds the scene. `warnings` receives non-fatal notes (e.g. a mesh with a few holes filled
-// through its winding number).
+// The build in its three steps, for a caller that takes them at different times (the daemon
+// plans and admits before it answers CreateSession, then samples in the session):
+//   Plan    validation, the model (materials too), time, output and object names: no files,
+//           microseconds;
+//   Admit   meshes loaded (files or embedded bytes) and the cost estimate against the limits
+//           (admission.h); no sampling, no engine arrays. Frees the embedded mesh bytes;
+//   Sample  the particles (options.cancelled interrupts it): the initial state.
+// Each step requires the one before it (INTERNAL otherwise); each runs once.
+class SceneBuilder {
+ public:
+  SceneBuilder(v1::Scene scene, SceneBuildOptions options);
+
+  Status Plan();
+  // After Plan: model (one material per object), frames, output and object names; no particles.
+  const SceneSetup& plan() const { return plan_; }
+  Status Admit(std::vector<std::string>* warnings);
+  // `cancelled`, when given, replaces options.cancelled.
+  Status Sample(SceneSetup* setup, std::vector<std::string>* warnings, CancelFn cancelled = {});
+
+ private:
+  enum class Step { kNew, kPlanned, kAdmitted, kSampled };
+  v1::Scene scene_;
+  SceneBuildOptions options_;
+  Step step_ = Step::kNew;
+  SceneSetup plan_;
+  std::vector<TriMesh> meshes_;      // per object, as loaded (empty for primitives)
+  std::vector<std::string> sources_; // per object, the mesh's name in messages
+  std::vector<double> densities_;    // per object, kg/m^3
+};
+
+// Plan, Admit and Sample in one call. `warnings` receives non-fatal notes (e.g. an open mesh
+// filled through its winding number).
 Status BuildScene(const v1::Scene& scene, const SceneBuildOptions& options, SceneSetup* setup,
                   std::vector<std::string>* warnings);
 

@@ -15,6 +15,10 @@ std::vector<SceneObject> DescribeObjects(const SceneSetup& setup) {
     SceneObject& obj = objects[p.object[k]];
     if (obj.particles++ == 0) obj.material_model = MaterialTypeName(setup.model.materials[p.material[k]].type);
   }
+  // A plan (scene_builder.h) has no particles yet but one material per object.
+  if (p.size() == 0)
+    for (std::size_t o = 0; o < objects.size() && o < setup.model.materials.size(); ++o)
+      objects[o].material_model = MaterialTypeName(setup.model.materials[o].type);
   return objects;
 }
 

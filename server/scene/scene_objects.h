@@ -18,7 +18,8 @@ struct SceneObject {
   std::int64_t particles = 0;  // particles of the object in the initial state
 };
 
-// One entry per setup.object_names. An object without particles has an empty material_model.
+// One entry per setup.object_names. An object without particles has an empty material_model,
+// except in a plan (no particles at all), where object o's model is setup.model.materials[o].
 std::vector<SceneObject> DescribeObjects(const SceneSetup& setup);
 
 }  // namespace mpm

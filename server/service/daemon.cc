@@ -58,7 +58,9 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   if (!options.data_dir.empty())
     if (Status s = d->disk_.Open(options.data_dir); !s.ok()) return s;
   d->store_ = std::make_unique<FrameStore>(options.frame_memory, &d->disk_);
-  d->sessions_ = std::make_unique<SessionManager>(options.sessions, d->store_.get(), &d->disk_,
+  SessionLimits limits = options.sessions;
+  limits.max_session_memory = options.service.scene.max_session_memory;  // one flag: both checks
+  d->sessions_ = std::make_unique<SessionManager>(limits, d->store_.get(), &d->disk_,
                                                   options.durability);
   d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get());
   SimulationService* service = d->service_.get();

@@ -70,6 +70,7 @@ void ToProto(const SessionInfo& info, v1::Session* out) {
   if (info.velocity) out->add_attributes(v1::Output::VELOCITY);
   if (info.material) out->add_attributes(v1::Output::MATERIAL);
   if (info.object) out->add_attributes(v1::Output::OBJECT);
+  for (const std::string& w : info.warnings) out->add_warnings(w);
 }
 
 Status FromProto(const v1::FrameContent& content, bool content_set, FrameContentSpec* spec) {

@@ -86,18 +86,26 @@ Status SimulationService::CheckMeshPaths(const v1::Scene& scene) const {
   return Status::Ok();
 }
 
-Status SimulationService::BuildSetup(const v1::Scene& scene, SceneSetup* setup,
-                                     std::vector<std::string>* warnings) const {
+namespace {
+
+// A mesh file that is not there is a bad scene: NOT_FOUND means "unknown session" here.
+Status BadSceneIfNotFound(Status s) {
+  return s.code() == StatusCode::kNotFound ? InvalidArgumentError(s.message()) : s;
+}
+
+}  // namespace
+
+SceneBuildOptions SimulationService::BuildOptions() const {
   SceneBuildOptions build;
   build.limits = options_.scene;
   build.name_meshes_as_given = true;
   DaemonMeshSearch(options_.mesh_path, &build.scene_dir, &build.mesh_path);
-  if (Status s = BuildScene(scene, build, setup, warnings); !s.ok()) {
-    // A mesh file that is not there is a bad scene: NOT_FOUND means "unknown session" here.
-    if (s.code() == StatusCode::kNotFound) return InvalidArgumentError(s.message());
-    return s;
-  }
-  return Status::Ok();
+  return build;
+}
+
+Status SimulationService::BuildSetup(const v1::Scene& scene, SceneSetup* setup,
+                                     std::vector<std::string>* warnings) const {
+  return BadSceneIfNotFound(BuildScene(scene, BuildOptions(), setup, warnings));
 }
 
 Status SimulationService::Rebuild(const std::string& request_bytes, SceneSetup* setup) const {
@@ -120,16 +128,24 @@ Status SimulationService::Create(const std::string& owner, const v1::CreateSessi
   if (Status s = CheckMeshPaths(request.scene()); !s.ok()) return s;
   if (Status s = sessions_->CheckQuota(owner); !s.ok()) return s;
 
-  SceneSetup setup;
-  std::vector<std::string> warnings;
-  if (Status s = BuildSetup(request.scene(), &setup, &warnings); !s.ok()) return s;
+  // Validation here; meshes, admission and sampling in the session (session_manager.h).
+  auto builder = std::make_shared<SceneBuilder>(request.scene(), BuildOptions());
+  if (Status s = builder->Plan(); !s.ok()) return s;
+  SceneRecipe recipe;
+  recipe.plan = builder->plan();
+  recipe.admit = [builder](std::vector<std::string>* warnings) {
+    return BadSceneIfNotFound(builder->Admit(warnings));
+  };
+  recipe.build = [builder](const CancelFn& cancelled, SceneSetup* setup, std::vector<std::string>* warnings) {
+    return builder->Sample(setup, warnings, cancelled);
+  };
   std::map<std::string, std::string> labels(request.labels().begin(), request.labels().end());
   SessionInfo info;
-  if (Status s = sessions_->Create(owner, labels, request.scene().name(), std::move(setup),
-                                   request.start_paused(), &info, request.SerializeAsString());
+  if (Status s = sessions_->Create(owner, labels, request.scene().name(), std::move(recipe),
+                                   request.start_paused(), options_.admission_wait, &info,
+                                   request.SerializeAsString());
       !s.ok())
     return s;
-  for (const std::string& w : warnings) Log(LogLevel::kInfo, "session " + info.id + ": warning: " + w);
   ToProto(info, out);
   return Status::Ok();
 }

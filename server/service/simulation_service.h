@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <string>
 #include <vector>
 
 #include "mpm/v1/simulation.grpc.pb.h"
+#include "scene/scene_builder.h"
 #include "scene/scene_limits.h"
 #include "service/auth.h"
 #include "session/session_manager.h"
@@ -22,6 +24,9 @@ struct ServiceOptions {
   std::size_t max_message_bytes = 64u << 20;    // largest GetFrame reply
   std::size_t chunk_bytes = 1u << 20;           // FrameChunk.data size, at most 1 MiB
   std::vector<std::string> mesh_path;           // daemon folders for scenes' relative mesh paths
+  // How long CreateSession waits for the admission (meshes loaded, cost estimated) to answer a
+  // refusal itself; a later refusal ends the session FAILED.
+  std::chrono::milliseconds admission_wait{50};
 };
 
 class SimulationService final : public v1::Simulation::Service {
@@ -68,6 +73,7 @@ class SimulationService final : public v1::Simulation::Service {
   Status Stream(grpc::ServerContext* context, const std::string& owner,
                 const v1::StreamFramesRequest& request, grpc::ServerWriter<v1::FrameChunk>* writer);
   Status CheckMeshPaths(const v1::Scene& scene) const;
+  SceneBuildOptions BuildOptions() const;
   Status BuildSetup(const v1::Scene& scene, SceneSetup* setup, std::vector<std::string>* warnings) const;
 
   const ServiceOptions options_;

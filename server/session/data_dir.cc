@@ -58,6 +58,7 @@ Status DataDir::WriteInfo(const SessionInfo& i) {
       {"state", SessionStateName(i.state)}, {"error", i.error},
       {"create_time_ns", Nanos(i.create_time)}, {"start_time_ns", Nanos(i.start_time)},
       {"end_time_ns", Nanos(i.end_time)}, {"particle_count", i.particle_count}, {"objects", objects},
+      {"warnings", i.warnings},
       {"domain_extent", {i.domain_extent.x(), i.domain_extent.y(), i.domain_extent.z()}},
       {"frame_duration", i.frame_duration}, {"meshing", i.meshing}, {"velocity", i.velocity},
       {"material", i.material}, {"object", i.object}, {"sequence", i.sequence},
@@ -81,7 +82,7 @@ Status DataDir::ReadInfo(const std::string& id, SessionInfo* info) const {
     i.labels = j.at("labels").get<std::map<std::string, std::string>>();
     const std::string state = j.at("state").get<std::string>();
     bool known = false;
-    for (int s = 1; s <= 6; ++s)
+    for (int s = 1; s <= 7; ++s)
       if (state == SessionStateName(static_cast<SessionState>(s))) i.state = static_cast<SessionState>(s), known = true;
     if (!known) return {StatusCode::kDataLoss, path.string() + ": state: unknown \"" + state + "\""};
     i.error = j.at("error").get<std::string>();
@@ -89,6 +90,7 @@ Status DataDir::ReadInfo(const std::string& id, SessionInfo* info) const {
     i.start_time = FromNanos(j.at("start_time_ns").get<std::int64_t>());
     i.end_time = FromNanos(j.at("end_time_ns").get<std::int64_t>());
     i.particle_count = j.at("particle_count").get<std::int64_t>();
+    i.warnings = j.value("warnings", std::vector<std::string>{});  // absent in older files
     for (const json& o : j.at("objects"))
       i.objects.push_back({o.at("name").get<std::string>(), o.at("material").get<std::string>(),
                            o.at("material_model").get<std::string>(), o.at("particles").get<std::int64_t>()});

@@ -1,6 +1,6 @@
-// SessionManager, the scheduler: at most limits.max_running sessions RUNNING, queued ones
-// started in queue order on a worker thread of their own (worker.cc); pause, resume and
-// cancel move sessions in and out of the run slots.
+// SessionManager, the scheduler: at most limits.max_running sessions BUILDING or RUNNING;
+// admitted queued ones take a slot in queue order (a built scene's worker thread starts then;
+// worker.cc); pause, resume and cancel move sessions in and out of the run slots.
 #include <thread>
 
 #include "base/log.h"
@@ -10,17 +10,17 @@ namespace mpm {
 
 void SessionManager::ScheduleLocked() {
   int running = 0;
-  for (const auto& [id, e] : sessions_) running += e->info.state == SessionState::kRunning;
+  for (const auto& [id, e] : sessions_) running += HoldsRunSlot(e->info.state);
   while (running < limits_.max_running) {
     Entry* next = nullptr;
     for (const auto& [id, e] : sessions_)
-      if (e->info.state == SessionState::kQueued && !e->cancel_requested() &&
+      if (e->info.state == SessionState::kQueued && e->admitted && !e->cancel_requested() &&
           (!next || e->queue_order < next->queue_order))
         next = e.get();
     if (!next) break;
-    next->info.state = SessionState::kRunning;
+    next->info.state = next->built ? SessionState::kRunning : SessionState::kBuilding;
     if (next->info.start_time == Clock::time_point{}) next->info.start_time = Clock::now();
-    Log(LogLevel::kInfo, "session " + next->info.id + ": RUNNING");
+    Log(LogLevel::kInfo, "session " + next->info.id + ": " + SessionStateName(next->info.state));
     if (!next->started) {
       next->started = true;
       next->worker = std::thread(&SessionManager::RunWorker, this, sessions_.at(next->info.id));
@@ -37,7 +37,7 @@ Status SessionManager::Pause(const std::string& owner, const std::string& id, Se
   SessionState& st = e->info.state;
   if (IsFinished(st))
     return {StatusCode::kFailedPrecondition, "session " + id + " is " + SessionStateName(st) +
-                                                 "; only QUEUED or RUNNING sessions can be paused"};
+                                                 "; only QUEUED, BUILDING or RUNNING sessions can be paused"};
   if (st != SessionState::kPaused) {
     st = SessionState::kPaused;
     Log(LogLevel::kInfo, "session " + id + ": PAUSED");

@@ -10,6 +10,7 @@ const char* SessionStateName(SessionState state) {
     case SessionState::kCompleted: return "COMPLETED";
     case SessionState::kFailed: return "FAILED";
     case SessionState::kCancelled: return "CANCELLED";
+    case SessionState::kBuilding: return "BUILDING";
   }
   return "UNKNOWN";
 }

@@ -1,8 +1,9 @@
 // A session's description and progress as the service reports it (no gRPC types), and its
 // state machine:
 //
-//   QUEUED -> RUNNING <-> PAUSED -> COMPLETED / FAILED / CANCELLED
-//   (QUEUED <-> PAUSED too; PAUSED -> QUEUED on resume while no run slot is free)
+//   QUEUED -> BUILDING -> RUNNING <-> PAUSED -> COMPLETED / FAILED / CANCELLED
+//   (QUEUED, BUILDING <-> PAUSED too; resume goes through QUEUED; a session whose scene is
+//   built skips BUILDING; any unfinished state can end FAILED or CANCELLED)
 #pragma once
 
 #include <chrono>
@@ -17,9 +18,15 @@
 
 namespace mpm {
 
-enum class SessionState { kQueued = 1, kRunning = 2, kPaused = 3, kCompleted = 4, kFailed = 5, kCancelled = 6 };
+enum class SessionState {
+  kQueued = 1, kRunning = 2, kPaused = 3, kCompleted = 4, kFailed = 5, kCancelled = 6, kBuilding = 7
+};
 
 const char* SessionStateName(SessionState state);  // "QUEUED", ...
+// BUILDING and RUNNING sessions take the run slots (--max-running).
+inline bool HoldsRunSlot(SessionState s) {
+  return s == SessionState::kBuilding || s == SessionState::kRunning;
+}
 inline bool IsFinished(SessionState s) {
   return s == SessionState::kCompleted || s == SessionState::kFailed || s == SessionState::kCancelled;
 }
@@ -45,7 +52,8 @@ struct SessionInfo {
   Clock::time_point create_time;
   Clock::time_point start_time{}, end_time{};  // epoch = not yet
   std::int64_t particle_count = 0;
-  std::vector<SceneObject> objects;  // DescribeObjects of the session's scene
+  std::vector<SceneObject> objects;  // DescribeObjects of the session's scene (particles: once built)
+  std::vector<std::string> warnings;  // the scene's non-fatal notes (admission, then sampling)
   std::int64_t oldest_frame = -1, newest_frame = -1;
   Eigen::Vector3d domain_extent = Eigen::Vector3d::Zero();
   double frame_duration = 0;

@@ -54,10 +54,28 @@ Status SessionManager::CheckQuotaLocked(const std::string& owner) const {
   return Status::Ok();
 }
 
-Status SessionManager::Create(const std::string& owner,
-                              const std::map<std::string, std::string>& labels,
-                              const std::string& scene_name, SceneSetup setup, bool start_paused,
-                              SessionInfo* info, const std::string& request) {
+void DescribeSetup(const SceneSetup& setup, SessionInfo* info) {
+  info->particle_count = static_cast<std::int64_t>(setup.state.particles.size());
+  info->progress.frames_total = setup.frames + 1;
+  info->domain_extent = setup.model.Extent().cast<double>();
+  info->frame_duration = setup.model.frame_dt;
+  info->meshing = setup.output.meshing;
+  info->velocity = setup.output.velocity;
+  info->material = setup.output.material;
+  info->object = setup.output.object;
+  info->objects = DescribeObjects(setup);
+}
+
+void AddWarnings(SessionInfo* info, const std::vector<std::string>& warnings) {
+  constexpr std::size_t kMaxWarnings = 32, kMaxBytes = 300;
+  for (const std::string& w : warnings) {
+    Log(LogLevel::kInfo, "session " + info->id + ": warning: " + w);
+    if (info->warnings.size() == kMaxWarnings) continue;
+    info->warnings.push_back(w.size() <= kMaxBytes ? w : w.substr(0, kMaxBytes - 3) + "...");
+  }
+}
+
+Status SessionManager::FitsFrameMemory(const SceneSetup& setup) const {
   // A frame's particle arrays must fit the frame memory on their own.
   const std::size_t n = setup.state.particles.size();
   const std::size_t particle_bytes =
@@ -68,8 +86,13 @@ Status SessionManager::Create(const std::string& owner,
             "frame memory: one frame of " + std::to_string(n) + " particles takes " +
                 std::to_string(particle_bytes) + " bytes, more than the daemon's frame memory (" +
                 std::to_string(store_->budget()) + " bytes, --frame-memory)"};
-  if (Status s = CheckQuota(owner); !s.ok()) return s;
+  return Status::Ok();
+}
 
+SessionManager::EntryPtr SessionManager::NewEntry(const std::string& owner,
+                                                  const std::map<std::string, std::string>& labels,
+                                                  const std::string& scene_name, bool start_paused,
+                                                  SceneSetup setup) {
   auto e = std::make_shared<Entry>();
   SessionInfo& i = e->info;
   i.owner = owner;
@@ -77,20 +100,59 @@ Status SessionManager::Create(const std::string& owner,
   i.scene_name = scene_name;
   i.state = start_paused ? SessionState::kPaused : SessionState::kQueued;
   i.create_time = Clock::now();
-  i.particle_count = static_cast<std::int64_t>(n);
-  i.progress.frames_total = setup.frames + 1;
-  i.domain_extent = setup.model.Extent().cast<double>();
-  i.frame_duration = setup.model.frame_dt;
-  i.meshing = setup.output.meshing;
-  i.velocity = setup.output.velocity;
-  i.material = setup.output.material;
-  i.object = setup.output.object;
-  i.objects = DescribeObjects(setup);
+  DescribeSetup(setup, &i);
   e->setup = std::move(setup);
+  return e;
+}
 
+Status SessionManager::Create(const std::string& owner,
+                              const std::map<std::string, std::string>& labels,
+                              const std::string& scene_name, SceneSetup setup, bool start_paused,
+                              SessionInfo* info, const std::string& request) {
+  if (Status s = FitsFrameMemory(setup); !s.ok()) return s;
+  if (Status s = CheckQuota(owner); !s.ok()) return s;
+  EntryPtr e = NewEntry(owner, labels, scene_name, start_paused, std::move(setup));
   std::lock_guard lock(mu_);
+  if (Status s = InsertLocked(e, request); !s.ok()) return s;
+  *info = SnapshotLocked(*e);
+  return Status::Ok();
+}
+
+Status SessionManager::Create(const std::string& owner,
+                              const std::map<std::string, std::string>& labels,
+                              const std::string& scene_name, SceneRecipe recipe, bool start_paused,
+                              std::chrono::steady_clock::duration admission_wait,
+                              SessionInfo* info, const std::string& request) {
+  if (Status s = CheckQuota(owner); !s.ok()) return s;
+  EntryPtr e = NewEntry(owner, labels, scene_name, start_paused, std::move(recipe.plan));
+  e->recipe = std::move(recipe);
+  e->admitted = e->built = false;
+  e->creating = true;
+  std::unique_lock lock(mu_);
+  if (Status s = InsertLocked(e, request); !s.ok()) return s;
+  e->started = true;
+  e->worker = std::thread(&SessionManager::RunWorker, this, e);
+  if (admission_wait > admission_wait.zero())  // zero: not even a moment's wait
+    changed_.wait_for(lock, admission_wait, [&] { return e->admitted || IsFinished(e->info.state); });
+  e->creating = false;
+  if (!e->admission.ok()) {  // refused while Create waited: the caller gets the refusal
+    const Status refusal = e->admission;
+    e->deleted = true;
+    lock.unlock();
+    e->worker.join();
+    lock.lock();
+    EraseLocked(e->info.id);
+    changed_.notify_all();
+    return refusal;
+  }
+  *info = SnapshotLocked(*e);
+  return Status::Ok();
+}
+
+Status SessionManager::InsertLocked(const EntryPtr& e, const std::string& request) {
+  SessionInfo& i = e->info;
   // Again under the lock that inserts: concurrent creates must not pass the limits together.
-  if (Status s = CheckQuotaLocked(owner); !s.ok()) return s;
+  if (Status s = CheckQuotaLocked(i.owner); !s.ok()) return s;
   do i.id = NewSessionId();
   while (sessions_.count(i.id));
   i.sequence = ++sequence_;
@@ -103,12 +165,11 @@ Status SessionManager::Create(const std::string& owner,
   }
   sessions_[i.id] = e;
   PersistLocked(*e);
-  Log(LogLevel::kInfo, "session " + i.id + ": created by " + owner + " (scene \"" + scene_name +
-                           "\", " + std::to_string(n) + " particles, " +
+  Log(LogLevel::kInfo, "session " + i.id + ": created by " + i.owner + " (scene \"" + i.scene_name +
+                           "\", " + std::to_string(i.particle_count) + " particles, " +
                            std::to_string(i.progress.frames_total) + " frames) " +
                            SessionStateName(i.state));
   ScheduleLocked();
-  *info = SnapshotLocked(*e);
   return Status::Ok();
 }
 

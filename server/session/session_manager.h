@@ -24,6 +24,7 @@
 #include "scene/scene_setup.h"
 #include "session/data_dir.h"
 #include "session/frame_store.h"
+#include "session/scene_recipe.h"
 #include "session/session.h"
 
 namespace mpm {
@@ -33,6 +34,9 @@ struct SessionLimits {
   int max_sessions_per_client = 16;  // held at once per owner
   int max_running = 1;               // run slots
   int threads = 0;                   // OpenMP threads per running session (0 = all cores)
+  // Bytes a running session may hold (RunnerOptions::max_memory_bytes; 0: no limit); mpmd
+  // --max-session-memory sets it with the admission's limit.
+  std::size_t max_session_memory = 0;
 };
 
 enum class ShutdownMode { kCancel, kFinish };
@@ -71,6 +75,16 @@ class SessionManager {
   Status Create(const std::string& owner, const std::map<std::string, std::string>& labels,
                 const std::string& scene_name, SceneSetup setup, bool start_paused,
                 SessionInfo* info, const std::string& request = {});
+
+  // Takes a scene to build (scene_recipe.h): the session's thread starts at once and admits
+  // it (recipe.admit), whatever the state; once admitted the session can take a run slot, where
+  // it is BUILDING (recipe.build) and then RUNNING. A paused session admits but does not build.
+  // Create waits up to `admission_wait` for the admission: a refusal within it is returned
+  // (and the session is gone); a later one ends the session FAILED with its message.
+  Status Create(const std::string& owner, const std::map<std::string, std::string>& labels,
+                const std::string& scene_name, SceneRecipe recipe, bool start_paused,
+                std::chrono::steady_clock::duration admission_wait, SessionInfo* info,
+                const std::string& request = {});
 
   Status Get(const std::string& owner, const std::string& id, SessionInfo* info) const;
   // The owner's sessions, newest first.
@@ -115,7 +129,15 @@ class SessionManager {
   SessionInfo SnapshotLocked(const Entry& e) const;
   void ScheduleLocked();
   void Touch(Entry* e);  // bumps the version and wakes waiters (lock held)
+  // RESOURCE_EXHAUSTED when one frame of the scene's particles exceeds the frame memory.
+  Status FitsFrameMemory(const SceneSetup& setup) const;
+  static EntryPtr NewEntry(const std::string& owner, const std::map<std::string, std::string>& labels,
+                           const std::string& scene_name, bool start_paused, SceneSetup setup);
+  // Registers and persists a new entry (quota checked again under the lock), schedules.
+  Status InsertLocked(const EntryPtr& e, const std::string& request);
   void RunWorker(EntryPtr e);
+  bool RunAdmission(Entry* e);  // recipe.admit; false ends the run (the session is finished)
+  bool RunBuild(Entry* e);      // waits for a run slot, recipe.build; false ends the run
   // Stores one frame of the run, checkpoints when due, updates progress; false ends the run
   // (the session is then finished).
   bool PublishFrame(Entry* e, const FrameReport& report, ProgressRate* rate);

@@ -1,6 +1,7 @@
-// SessionManager, the worker: one thread per started session runs its frames (run/runner.h)
-// and publishes each one: into the frame store, a checkpoint when due, progress, and the
-// session's end (COMPLETED with its last frame, CANCELLED, FAILED).
+// SessionManager, the worker: one thread per started session admits and builds its scene when
+// it came as a recipe (scene_recipe.h), runs its frames (run/runner.h) and publishes each one:
+// into the frame store, a checkpoint when due, progress, and the session's end (COMPLETED with
+// its last frame, CANCELLED, FAILED).
 #include <omp.h>
 
 #include <algorithm>
@@ -15,12 +16,15 @@ namespace mpm {
 void SessionManager::RunWorker(EntryPtr ep) {
   Entry* e = ep.get();
   if (limits_.threads > 0) omp_set_num_threads(limits_.threads);
+  if (!e->admitted && !RunAdmission(e)) return;
+  if (!e->built && !RunBuild(e)) return;
   RunnerOptions options;
   options.last_frame = e->info.progress.frames_total - 1;
   // A session recovered from a checkpoint has its checkpoint frame on disk already.
   options.skip_first_frame = e->info.progress.frames_done > e->setup.state.frame;
   options.checkpoint_every = disk_ ? durability_.checkpoint_every : 0;
   options.cancelled = [this, e] { return CheckCancelled(e); };
+  options.max_memory_bytes = limits_.max_session_memory;
   ProgressRate rate;
   const RunResult run = RunFrames(&e->setup, options, [&](const FrameReport& frame) {
     return PublishFrame(e, frame, &rate);
@@ -31,6 +35,57 @@ void SessionManager::RunWorker(EntryPtr ep) {
                   "frame " + std::to_string(run.frame) + ": " + run.status.message());
   // PublishFrame finished the session: with its last frame (frames_total >= 1 always), or
   // when the frame store refused a frame.
+}
+
+bool SessionManager::RunAdmission(Entry* e) {
+  std::vector<std::string> warnings;
+  const Status s = e->recipe.admit(&warnings);
+  std::lock_guard lock(mu_);
+  AddWarnings(&e->info, warnings);
+  if (s.ok()) {
+    e->admitted = true;
+    Touch(e);
+    ScheduleLocked();
+    return true;
+  }
+  if (!e->creating) {
+    FinishLocked(e, SessionState::kFailed, s.message());
+    return false;
+  }
+  // Create is still waiting: it answers the refusal itself and removes the session.
+  e->admission = s;
+  e->info.state = SessionState::kFailed;
+  e->worker_done = true;
+  Touch(e);
+  return false;
+}
+
+bool SessionManager::RunBuild(Entry* e) {
+  if (CheckCancelled(e)) {  // waits for a run slot (BUILDING)
+    Finish(e, SessionState::kCancelled, "");
+    return false;
+  }
+  SceneSetup setup;
+  std::vector<std::string> warnings;
+  Status s = e->recipe.build([this, e] { return CheckCancelled(e); }, &setup, &warnings);
+  if (s.ok()) s = FitsFrameMemory(setup);
+  std::lock_guard lock(mu_);
+  AddWarnings(&e->info, warnings);
+  if (!s.ok()) {
+    if (e->cancel_requested()) FinishLocked(e, SessionState::kCancelled, "");
+    else FinishLocked(e, SessionState::kFailed, s.message());
+    return false;
+  }
+  e->recipe = {};  // frees what admission loaded
+  DescribeSetup(setup, &e->info);
+  e->setup = std::move(setup);
+  e->built = true;
+  if (e->info.state == SessionState::kBuilding) e->info.state = SessionState::kRunning;
+  Log(LogLevel::kInfo, "session " + e->info.id + ": built (" + std::to_string(e->info.particle_count) +
+                           " particles), " + SessionStateName(e->info.state));
+  Touch(e);
+  PersistLocked(*e);
+  return true;
 }
 
 bool SessionManager::PublishFrame(Entry* e, const FrameReport& report, ProgressRate* rate) {
@@ -67,7 +122,7 @@ bool SessionManager::PublishFrame(Entry* e, const FrameReport& report, ProgressR
 
 bool SessionManager::CheckCancelled(Entry* e) {
   std::unique_lock lock(mu_);
-  changed_.wait(lock, [&] { return e->cancel_requested() || e->info.state == SessionState::kRunning; });
+  changed_.wait(lock, [&] { return e->cancel_requested() || HoldsRunSlot(e->info.state); });
   return e->cancel_requested();
 }
 

@@ -142,7 +142,7 @@ TEST_F(CliTest, PauseResumeCancelDelete) {
   EXPECT_THAT(r.out, HasSubstr("state: PAUSED"));
   r = RunCommand(Ctl("resume " + id));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, ::testing::AnyOf(HasSubstr("RUNNING"), HasSubstr("QUEUED")));
+  EXPECT_THAT(r.out, ::testing::AnyOf(HasSubstr("RUNNING"), HasSubstr("BUILDING"), HasSubstr("QUEUED")));
   r = RunCommand(Ctl("pause " + id));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("PAUSED"));

@@ -259,6 +259,14 @@ class Client {
     Prepare(&c);
     return stub_->ListSessions(&c, r, out);
   }
+  // Opens WatchSession on `id`; `context` (prepared here) must outlive the reader.
+  std::unique_ptr<grpc::ClientReader<v1::SessionEvent>> Watch(const std::string& id,
+                                                              grpc::ClientContext* context) {
+    Prepare(context);
+    v1::WatchSessionRequest r;
+    r.set_session_id(id);
+    return stub_->WatchSession(context, r);
+  }
   grpc::Status GetFrame(const v1::GetFrameRequest& r, v1::GetFrameResponse* out) {
     grpc::ClientContext c;
     Prepare(&c);
@@ -294,6 +302,15 @@ class Client {
                            std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
     return WaitFor(id, [](const v1::Session& s) {
       return s.state() == v1::COMPLETED || s.state() == v1::FAILED || s.state() == v1::CANCELLED;
+    }, timeout);
+  }
+  // Until the scene is built (the session has left QUEUED and BUILDING with its particles) or
+  // the session has finished.
+  v1::Session WaitBuilt(const std::string& id,
+                        std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+    return WaitFor(id, [](const v1::Session& s) {
+      return s.particle_count() > 0 || s.state() == v1::COMPLETED || s.state() == v1::FAILED ||
+             s.state() == v1::CANCELLED;
     }, timeout);
   }
   v1::Session WaitForFrames(const std::string& id, std::int64_t frames_done,

@@ -212,7 +212,7 @@ TEST(ErrorsTest, FinishedSessionsRefuseStateChanges) {
   const std::string paused = client.MustCreate(MakeScene(test::Endless()), true);
   ASSERT_TRUE(client.Resume(paused, &s).ok());
   ASSERT_TRUE(client.Resume(paused, &s).ok());
-  EXPECT_EQ(s.state(), v1::RUNNING);
+  EXPECT_THAT(s.state(), ::testing::AnyOf(v1::BUILDING, v1::RUNNING));  // in its run slot
   ASSERT_TRUE(client.Cancel(paused, &s).ok());
   // Deleting a finished session is fine.
   EXPECT_TRUE(client.Delete(id).ok());
@@ -257,8 +257,8 @@ TEST(ErrorsTest, MeshPaths) {
     EXPECT_CODE(client.Create(MeshScene((dir.path / "cube.obj").string()), &s), INVALID_ARGUMENT,
                 "objects[0].mesh.path");
     // Embedded meshes need no folder.
-    EXPECT_TRUE(client.Create(MeshScene("", CubeObj()), &s).ok());
-    EXPECT_EQ(s.objects(0).particles(), 10 * 10 * 10);
+    ASSERT_TRUE(client.Create(MeshScene("", CubeObj()), &s).ok());
+    EXPECT_EQ(client.WaitBuilt(s.id()).objects(0).particles(), 10 * 10 * 10);
   }
   DaemonOptions options = test::TestOptions();
   options.service.mesh_path = {dir.path.string()};
@@ -273,7 +273,7 @@ TEST(ErrorsTest, MeshPaths) {
   EXPECT_CODE(client.Create(MeshScene("nothere.obj"), &s), INVALID_ARGUMENT,
               "objects[0].mesh.path: \"nothere.obj\" not found");
   ASSERT_TRUE(client.Create(MeshScene("cube.obj"), &s).ok());
-  EXPECT_EQ(s.objects(0).particles(), 10 * 10 * 10);
+  EXPECT_EQ(client.WaitBuilt(s.id()).objects(0).particles(), 10 * 10 * 10);
   EXPECT_EQ(client.WaitFinished(s.id()).state(), v1::COMPLETED);
 }
 
@@ -288,7 +288,11 @@ TEST(ErrorsTest, OpenMeshFillsAndABadFitIsInvalidArgument) {
   v1::Session s;
   const grpc::Status created = client.Create(MeshScene("", open), &s);
   ASSERT_TRUE(created.ok()) << test::Describe(created);
+  s = client.WaitBuilt(s.id());
   EXPECT_EQ(s.objects(0).particles(), 10 * 10 * 10);
+  ASSERT_EQ(s.warnings_size(), 1);
+  EXPECT_THAT(s.warnings(0), HasSubstr("objects[0].mesh: "));
+  EXPECT_THAT(s.warnings(0), HasSubstr("open"));
   v1::Scene fitted = MeshScene("", CubeObj());
   fitted.mutable_objects(0)->mutable_transform()->mutable_fit()->set_size(0);
   EXPECT_CODE(client.Create(fitted, &s), INVALID_ARGUMENT,
@@ -298,7 +302,7 @@ TEST(ErrorsTest, OpenMeshFillsAndABadFitIsInvalidArgument) {
   fitted.mutable_objects(0)->mutable_transform()->clear_scale();
   fitted.mutable_objects(0)->mutable_transform()->mutable_fit()->set_size(0.2);
   ASSERT_TRUE(client.Create(fitted, &s).ok());
-  EXPECT_EQ(s.objects(0).particles(), 10 * 10 * 10);
+  EXPECT_EQ(client.WaitBuilt(s.id()).objects(0).particles(), 10 * 10 * 10);
 }
 
 TEST(ErrorsTest, BadStreamAndListRequests) {

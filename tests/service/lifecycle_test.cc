@@ -85,10 +85,7 @@ TEST(LifecycleTest, WatchSessionSendsSnapshotProgressAndFinalState) {
   spec.frames = 5;
   const std::string id = client.MustCreate(MakeScene(spec), /*start_paused=*/true);
   grpc::ClientContext context;
-  client.Prepare(&context);
-  v1::WatchSessionRequest r;
-  r.set_session_id(id);
-  auto reader = client.stub()->WatchSession(&context, r);
+  auto reader = client.Watch(id, &context);
   v1::SessionEvent event;
   ASSERT_TRUE(reader->Read(&event));
   EXPECT_EQ(event.kind(), v1::SessionEvent::SNAPSHOT);

@@ -223,10 +223,7 @@ TEST_F(TokenTest, ClientsCannotSeeOrTouchEachOthersSessions) {
   expect_not_found(bob.GetFrame(r, &f));
   {
     grpc::ClientContext c;
-    bob.Prepare(&c);
-    v1::WatchSessionRequest w;
-    w.set_session_id(mine);
-    auto reader = bob.stub()->WatchSession(&c, w);
+    auto reader = bob.Watch(mine, &c);
     v1::SessionEvent e;
     EXPECT_FALSE(reader->Read(&e));
     expect_not_found(reader->Finish());

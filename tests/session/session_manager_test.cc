@@ -318,6 +318,21 @@ TEST_F(SessionManagerTest, FrameLargerThanTheFrameMemoryIsRefused) {
   EXPECT_THAT(s.message(), HasSubstr("--frame-memory"));
 }
 
+// A session holding more than max_session_memory ends FAILED, keeping the frames it made.
+TEST_F(SessionManagerTest, SessionOverItsMemoryFailsKeepingItsFrames) {
+  SessionLimits limits;
+  limits.max_session_memory = 1;  // frame 0 is handed over, then the run ends
+  Start(limits);
+  const std::string id = Create(SceneSpec{});
+  const SessionInfo info = WaitFinished(id);
+  EXPECT_EQ(info.state, SessionState::kFailed);
+  EXPECT_THAT(info.error, HasSubstr("frame 1: memory: the run holds "));
+  EXPECT_THAT(info.error, HasSubstr("above the limit 1"));
+  EXPECT_EQ(info.progress.frames_done, 1);
+  std::shared_ptr<const Frame> frame;
+  EXPECT_TRUE(manager_->GetFrame(kOwner, id, 0, &frame).ok());
+}
+
 TEST_F(SessionManagerTest, ShutdownCancelsRunningAndQueuedSessions) {
   Start();
   const std::string running = Create(test::Endless());

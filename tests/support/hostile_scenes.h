@@ -6,6 +6,10 @@
 //   lattice cells): RESOURCE_EXHAUSTED at objects[0].
 // - kNffOutsideScene: an NFF octahedron of radius 5 m at the origin, outside the 1 m domain:
 //   INVALID_ARGUMENT at objects[0].
+// And two that admission accepts but that take seconds to build (sampled in the session):
+// - kBigBoxScene: a box 0.41 m wide at resolution 256 (about 9.3 million particles);
+// - kBigCubeMeshScene: the embedded cube (0.4 m) volume-filled at resolution 256 (about 8.4
+//   million particles, each kept one through the winding number).
 #pragma once
 
 namespace mpm::test {
@@ -28,5 +32,17 @@ inline constexpr char kEmbeddedCubeScene[] = R"({"name": "cube-1024",
 inline constexpr char kNffOutsideScene[] = R"({"name": "nff-outside",
  "objects": [{"name": "oct", "material": "fluid",
    "mesh": {"format": "nff", "data": "b2N0IDAgMCAwIDUgNSA1Cg=="}}]})";
+
+inline constexpr char kBigBoxScene[] = R"({"name": "big-box",
+ "domain": {"resolution": 256},
+ "objects": [{"name": "box", "material": "fluid",
+   "box": {"size": {"x": 0.41, "y": 0.41, "z": 0.41}},
+   "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}]})";
+
+inline constexpr char kBigCubeMeshScene[] = R"({"name": "big-cube-mesh",
+ "domain": {"resolution": 256},
+ "objects": [{"name": "cube", "material": "elastic",
+   "mesh": {"format": "obj", "data": "diAtMC41IC0wLjUgLTAuNQp2IDAuNSAtMC41IC0wLjUKdiAwLjUgMC41IC0wLjUKdiAtMC41IDAuNSAtMC41CnYgLTAuNSAtMC41IDAuNQp2IDAuNSAtMC41IDAuNQp2IDAuNSAwLjUgMC41CnYgLTAuNSAwLjUgMC41CmYgMSAzIDIKZiAxIDQgMwpmIDUgNiA3CmYgNSA3IDgKZiAxIDIgNgpmIDEgNiA1CmYgNCA3IDMKZiA0IDggNwpmIDEgNSA4CmYgMSA4IDQKZiAyIDMgNwpmIDIgNyA2Cg=="},
+   "transform": {"scale": 0.4, "translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}]})";
 
 }  // namespace mpm::test

@@ -28,6 +28,7 @@ class SessionState(str, enum.Enum):
 
     UNSPECIFIED = "SESSION_STATE_UNSPECIFIED"
     QUEUED = "QUEUED"
+    BUILDING = "BUILDING"
     RUNNING = "RUNNING"
     PAUSED = "PAUSED"
     COMPLETED = "COMPLETED"
@@ -256,6 +257,7 @@ class Session:
     state = property(lambda self: SessionState.from_proto(self.info.state))
     progress = property(lambda self: Progress(self.info.progress))
     error = property(lambda self: self.info.error)
+    warnings = property(lambda self: list(self.info.warnings))  # complete once past BUILDING
     owner = property(lambda self: self.info.owner)
     labels = property(lambda self: dict(self.info.labels))
     scene_name = property(lambda self: self.info.scene_name)
@@ -295,11 +297,11 @@ class Session:
         return self
 
     def pause(self):
-        """RUNNING or QUEUED -> PAUSED (FailedPrecondition once finished); returns self."""
+        """QUEUED, BUILDING or RUNNING -> PAUSED (FailedPrecondition once finished); returns self."""
         return self._control("PauseSession")
 
     def resume(self):
-        """PAUSED -> RUNNING (or QUEUED); returns self."""
+        """PAUSED -> QUEUED (then BUILDING or RUNNING as a run slot frees); returns self."""
         return self._control("ResumeSession")
 
     def cancel(self):
