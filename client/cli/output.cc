@@ -78,6 +78,9 @@ void ProgressDisplay::Update(const v1::Session& s) {
   std::snprintf(text, sizeof(text), "%lld/%lld frames  t=%.3f s  %6.0f substeps/s  ETA %s  %s",
                 static_cast<long long>(p.frames_done()), static_cast<long long>(p.frames_total()),
                 p.sim_time(), p.substeps_per_second(), Duration(p.eta_seconds()).c_str(), StateName(s.state()));
+  // The last frame's PROGRESS and the COMPLETED that follows show the same line: once.
+  if (last_ == text) return;
+  last_ = text;
   if (bar_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);

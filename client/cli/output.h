@@ -30,6 +30,7 @@ class ProgressDisplay {
   bool bar_;
   std::FILE* out_;
   bool drawn_ = false;
+  std::string last_;  // the line shown last
 };
 
 // Whether stdout is a terminal.

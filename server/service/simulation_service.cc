@@ -251,10 +251,14 @@ Status SimulationService::Watch(grpc::ServerContext* context, const std::string&
         !s.ok())
       return s;
     if (next.version == info.version) continue;
+    // A frame and a state change can arrive in one update (the last frame comes with
+    // COMPLETED, a frame just before PAUSED): its PROGRESS goes first, then STATE_CHANGED, both
+    // with the session as it is now.
+    const bool progressed = next.progress.frames_done != info.progress.frames_done;
     const bool state_changed = next.state != info.state;
     info = std::move(next);
-    if (!send(state_changed ? v1::SessionEvent::STATE_CHANGED : v1::SessionEvent::PROGRESS))
-      return CancelledError("client went away");
+    if (progressed && !send(v1::SessionEvent::PROGRESS)) return CancelledError("client went away");
+    if (state_changed && !send(v1::SessionEvent::STATE_CHANGED)) return CancelledError("client went away");
   }
   return Status::Ok();
 }

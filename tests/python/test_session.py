@@ -120,7 +120,11 @@ def test_watch_reports_snapshot_progress_and_end(client):
     assert events[0].kind == "SNAPSHOT" and events[0].state == "PAUSED"
     assert "RUNNING" in [e.state for e in events if e.kind == "STATE_CHANGED"]
     assert events[-1].state == "COMPLETED" and events[-1].kind == "STATE_CHANGED"
-    assert any(e.kind == "PROGRESS" for e in events)
+    # The last frame's PROGRESS comes first; frames_done grows in PROGRESS events only.
+    assert events[-2].kind == "PROGRESS" and events[-2].progress.frames_done == 4
+    for before, e in zip(events, events[1:]):
+        grew = e.progress.frames_done > before.progress.frames_done
+        assert grew == (e.kind == "PROGRESS"), (before, e)
     done = [e.progress.frames_done for e in events]
     assert done == sorted(done) and done[-1] == 4
     assert s.state == "COMPLETED"  # watch updated the session

@@ -94,20 +94,28 @@ TEST(LifecycleTest, WatchSessionSendsSnapshotProgressAndFinalState) {
   EXPECT_EQ(event.kind(), v1::SessionEvent::SNAPSHOT);
   EXPECT_EQ(event.session().state(), v1::PAUSED);
   EXPECT_TRUE(event.has_time());
+  const std::int64_t snapshot_frames = event.session().progress().frames_done();
   v1::Session s;
   ASSERT_TRUE(client.Resume(id, &s).ok());
   std::vector<v1::SessionEvent> events;
   while (reader->Read(&event)) events.push_back(event);
   const grpc::Status status = reader->Finish();
   EXPECT_TRUE(status.ok()) << test::Describe(status);
-  ASSERT_FALSE(events.empty());
+  ASSERT_GE(events.size(), 2u);
   EXPECT_EQ(events.back().kind(), v1::SessionEvent::STATE_CHANGED);
   EXPECT_EQ(events.back().session().state(), v1::COMPLETED);
   EXPECT_EQ(events.back().session().progress().frames_done(), 6);
-  std::int64_t frames = 0;
+  // The last frame has its PROGRESS too, just before COMPLETED.
+  const v1::SessionEvent& last_frame = events[events.size() - 2];
+  EXPECT_EQ(last_frame.kind(), v1::SessionEvent::PROGRESS);
+  EXPECT_EQ(last_frame.session().progress().frames_done(), 6);
+  // frames_done grows in PROGRESS events only, and every PROGRESS event says a new frame.
+  std::int64_t frames = snapshot_frames;
   for (const v1::SessionEvent& e : events) {
-    EXPECT_GE(e.session().progress().frames_done(), frames);  // never goes back
-    frames = e.session().progress().frames_done();
+    const std::int64_t done = e.session().progress().frames_done();
+    if (e.kind() == v1::SessionEvent::PROGRESS) EXPECT_GT(done, frames);
+    else EXPECT_EQ(done, frames) << v1::SessionEvent::Kind_Name(e.kind());
+    frames = done;
   }
 }
 

@@ -312,7 +312,9 @@ class Session:
 
     def watch(self, timeout=None):
         """Iterates over the session's events (Event): a SNAPSHOT first, then one per state
-        change and per frame, until the session finishes. Each event updates this Session.
+        change and per frame (PROGRESS; frames produced while an event was on its way come in
+        one), until the session finishes: the last frame's PROGRESS, then STATE_CHANGED to the
+        end state. Each event updates this Session.
         timeout: seconds for the whole stream (DeadlineExceeded, also a TimeoutError, after)."""
         call = self._client._stream("WatchSession", _pb.WatchSessionRequest(session_id=self.id),
                                     timeout=timeout)
