@@ -74,6 +74,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, creds, &d->port_);
   builder.RegisterService(d->service_.get());
+  builder.RegisterCallbackGenericService(d->service_->unknown_methods());
   const auto max_receive = std::max(options.service.max_scene_bytes + (1u << 20), std::size_t(4) << 20);
   builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<std::size_t>(max_receive, INT32_MAX)));
   builder.SetMaxSendMessageSize(static_cast<int>(std::min<std::size_t>(options.service.max_message_bytes, INT32_MAX)));

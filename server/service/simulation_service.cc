@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "scene/scene_builder.h"
 #include "service/grpc_status.h"
 #include "service/proto_convert.h"
+#include "service/request_parse.h"
 #include "session/cancel_reason.h"
 #include "wire/frame_proto.h"
 
@@ -74,7 +76,68 @@ Status CheckLabels(const google::protobuf::Map<std::string, std::string>& labels
   return Status::Ok();
 }
 
+// gRPC's sync handler of a method whose handler receives the request bytes: unary (Out: the
+// response) or server streaming (Out: its writer).
+template <class Out>
+struct RawRequestHandler {
+  using type = grpc::internal::RpcMethodHandler<SimulationService, grpc::ByteBuffer, Out>;
+  static constexpr auto kRpcType = grpc::internal::RpcMethod::NORMAL_RPC;
+};
+template <class Response>
+struct RawRequestHandler<grpc::ServerWriter<Response>> {
+  using type = grpc::internal::ServerStreamingHandler<SimulationService, grpc::ByteBuffer, Response>;
+  static constexpr auto kRpcType = grpc::internal::RpcMethod::SERVER_STREAMING;
+};
+
 }  // namespace
+
+SimulationService::SimulationService(const ServiceOptions& options, const TokenAuth* auth,
+                                     SessionManager* sessions)
+    : options_(options),
+      auth_(auth),
+      sessions_(sessions),
+      chunk_bytes_(std::clamp<std::size_t>(options.chunk_bytes, 1, std::size_t(1) << 20)) {
+  OwnParse("CreateSession", &SimulationService::CreateSession);
+  OwnParse("GetSession", &SimulationService::GetSession);
+  OwnParse("ListSessions", &SimulationService::ListSessions);
+  OwnParse("PauseSession", &SimulationService::PauseSession);
+  OwnParse("ResumeSession", &SimulationService::ResumeSession);
+  OwnParse("CancelSession", &SimulationService::CancelSession);
+  OwnParse("DeleteSession", &SimulationService::DeleteSession);
+  OwnParse("WatchSession", &SimulationService::WatchSession);
+  OwnParse("StreamFrames", &SimulationService::StreamFrames);
+  OwnParse("GetFrame", &SimulationService::GetFrame);
+}
+
+const char* SimulationService::TakeOver(const char* rpc, const google::protobuf::Descriptor* request_type) {
+  const google::protobuf::ServiceDescriptor* service =
+      google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(v1::Simulation::service_full_name());
+  const google::protobuf::MethodDescriptor* method = service->FindMethodByName(rpc);
+  if (!method || method->input_type() != request_type) {  // the table above is wrong
+    Log(LogLevel::kError, std::string("mpm.v1.Simulation has no method ") + rpc + " taking " +
+                              request_type->full_name());
+    std::abort();
+  }
+  MarkMethodGeneric(method->index());  // generated handlers are added in the .proto's order
+  method_paths_.push_back("/" + service->full_name() + "/" + rpc);
+  return method_paths_.back().c_str();
+}
+
+template <class Request, class Out>
+void SimulationService::OwnParse(const char* rpc, grpc::Status (SimulationService::*handler)(
+                                                      grpc::ServerContext*, const Request*, Out*)) {
+  const char* path = TakeOver(rpc, Request::descriptor());
+  const auto call = [rpc, handler](SimulationService* self, grpc::ServerContext* context,
+                                   const grpc::ByteBuffer* bytes, Out* out) {
+    Request request;
+    if (Status parsed = ParseRequest(*bytes, &request); !parsed.ok())
+      return Handle(rpc, "", *self->auth_, *context, &self->active_calls_,
+                    [&](const std::string&) { return parsed; });
+    return (self->*handler)(context, &request, out);
+  };
+  AddMethod(new grpc::internal::RpcServiceMethod(path, RawRequestHandler<Out>::kRpcType,
+                                                 new typename RawRequestHandler<Out>::type(call, this)));
+}
 
 Status SimulationService::CheckMeshPaths(const v1::Scene& scene) const {
   for (int i = 0; i < scene.objects_size(); ++i) {

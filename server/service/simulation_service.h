@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <deque>
 #include <string>
 #include <vector>
+
+#include <grpcpp/generic/async_generic_service.h>
 
 #include "mpm/v1/simulation.grpc.pb.h"
 #include "scene/scene_limits.h"
@@ -26,11 +29,13 @@ struct ServiceOptions {
 
 class SimulationService final : public v1::Simulation::Service {
  public:
-  SimulationService(const ServiceOptions& options, const TokenAuth* auth, SessionManager* sessions)
-      : options_(options),
-        auth_(auth),
-        sessions_(sessions),
-        chunk_bytes_(std::clamp<std::size_t>(options.chunk_bytes, 1, std::size_t(1) << 20)) {}
+  SimulationService(const ServiceOptions& options, const TokenAuth* auth, SessionManager* sessions);
+
+  // Every method receives its request as bytes and parses it itself (service/request_parse.h):
+  // for gRPC its generated handlers are "generic" ones, replaced under the same names. A
+  // server with generic methods needs a generic service: this one, registered with
+  // RegisterCallbackGenericService, answers unknown methods UNIMPLEMENTED as gRPC would.
+  grpc::CallbackGenericService* unknown_methods() { return &unknown_methods_; }
 
   // The scene of a session recovered from --data-dir, from the request bytes it was created
   // with (SessionManager::Recover's RebuildFn).
@@ -62,6 +67,14 @@ class SimulationService final : public v1::Simulation::Service {
                                                    SessionInfo* info);
   grpc::Status Act(const char* rpc, SessionAction action, grpc::ServerContext* context,
                    const v1::SessionRequest* request, v1::Session* response);
+  // Replaces gRPC's handler of `rpc` by one that parses the request bytes (a bad request:
+  // INVALID_ARGUMENT, after authentication), then calls `handler`. Out: the response message,
+  // or the ServerWriter of a streaming method.
+  template <class Request, class Out>
+  void OwnParse(const char* rpc, grpc::Status (SimulationService::*handler)(grpc::ServerContext*,
+                                                                            const Request*, Out*));
+  // Marks gRPC's handler of `rpc` generic; returns the method's path for its replacement.
+  const char* TakeOver(const char* rpc, const google::protobuf::Descriptor* request_type);
   Status Create(const std::string& owner, const v1::CreateSessionRequest& request, v1::Session* out);
   Status Watch(grpc::ServerContext* context, const std::string& owner, const std::string& id,
                grpc::ServerWriter<v1::SessionEvent>* writer);
@@ -76,6 +89,8 @@ class SimulationService final : public v1::Simulation::Service {
   const std::size_t chunk_bytes_;  // options.chunk_bytes in [1, 1 MiB] (the protocol's limit)
   std::atomic<bool> draining_{false};
   std::atomic<int> active_calls_{0};
+  std::deque<std::string> method_paths_;  // "/mpm.v1.Simulation/CreateSession"...: gRPC keeps pointers
+  grpc::CallbackGenericService unknown_methods_;
 };
 
 }  // namespace mpm

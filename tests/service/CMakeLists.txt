@@ -2,7 +2,7 @@
 # ctest names start with the binary's (PREFIXED).
 find_package(ZLIB REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
-foreach(name lifecycle streaming flow errors security daemon bad_values)
+foreach(name lifecycle streaming flow errors security daemon bad_values request_parse)
   mpm_add_test(service_${name}_test ${name}_test.cc PREFIXED mpm_service mpm_grpc ZLIB::ZLIB)
 endforeach()
 # The daemon test runs the real mpmd binary and talks to reflection (libgrpc++_reflection).
