@@ -8,7 +8,7 @@ import os
 import pytest
 
 import mpm_client
-from conftest import MESH_DIR, REPO, small_scene
+from conftest import MESH_DIR, REPO, run_mpmctl, small_scene
 
 CUBE_OBJ = """# unit cube
 v -0.5 -0.5 -0.5
@@ -113,3 +113,38 @@ def test_bad_scene_text_is_invalid_argument(tmp_path):
         mpm_client.load_scene(str(tmp_path / "missing.json"))
     with pytest.raises(TypeError):
         mpm_client.load_scene(42)
+
+
+def enum_scene():
+    """small_scene() with enum values outside their enums, as JSON numbers (proto3 keeps them)."""
+    scene = small_scene(meshing=False)
+    scene["domain"]["walls"] = {"behavior": 7}
+    scene["domain"]["faces"] = {"y_min": {"behavior": "SLIP"}, "z_max": {"behavior": 12}}
+    scene["objects"][1]["sampling"] = {"mode": 5}
+    scene["output"]["attributes"] = ["VELOCITY", 99]
+    return scene
+
+
+def test_check_enums_names_every_field_like_mpmctl():
+    assert mpm_client.load_scene(enum_scene()).domain.walls.behavior == 7  # kept as an int
+    with pytest.raises(ValueError) as e:
+        mpm_client.check_enums(mpm_client.load_scene(enum_scene()))
+    assert isinstance(e.value, mpm_client.InvalidArgument)
+    # The lines of server/scene/scene_validation.cc's ValidateSceneEnums, in its order.
+    assert e.value.details == ("domain.walls.behavior: 7 is not a known WallBehavior\n"
+                               "domain.faces.z_max.behavior: 12 is not a known WallBehavior\n"
+                               "objects[1].sampling.mode: 5 is not a known Mode\n"
+                               "output.attributes[1]: 99 is not a known Attribute")
+    mpm_client.check_enums(mpm_client.load_scene(small_scene()))  # known values: no error
+
+
+def test_submit_refuses_unknown_enum_values_before_sending(tmp_path):
+    scene = tmp_path / "enum.json"
+    scene.write_text(json.dumps(enum_scene()))
+    # Nobody listens on port 1: the refusal comes before any connection is tried, as mpmctl's.
+    with mpm_client.Client("127.0.0.1:1", token="", timeout=3) as client:
+        with pytest.raises(mpm_client.InvalidArgument) as e:
+            client.submit(str(scene))
+    r = run_mpmctl("--server", "127.0.0.1:1", "--timeout", "3", "submit", str(scene))
+    assert r.returncode == 1
+    assert r.stderr == "mpmctl submit: %s: %s\n" % (scene, e.value.details.replace("\n", ";"))

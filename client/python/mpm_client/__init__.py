@@ -16,7 +16,7 @@ from .errors import (MpmError, Cancelled, Unknown, InvalidArgument, DeadlineExce
 from .client import Client, Session, SessionState, Progress, ObjectInfo, Event
 from .frames import Frame
 from .mesh import Mesh
-from .scene import load_scene, resolve_mesh_path
+from .scene import check_enums, load_scene, resolve_mesh_path
 from .export import (write_ply, read_ply, encode_ply, write_obj, read_obj, encode_obj,
                      frame_file_name, particles_file_name)
 from ._stubs import scene_pb2, simulation_pb2
@@ -24,8 +24,8 @@ from ._version import __version__
 
 __all__ = [
     "Client", "Session", "SessionState", "Progress", "ObjectInfo", "Event", "Frame", "Mesh",
-    "load_scene", "resolve_mesh_path", "write_ply", "read_ply", "encode_ply", "write_obj",
-    "read_obj", "encode_obj", "frame_file_name", "particles_file_name", "scene_pb2",
+    "check_enums", "load_scene", "resolve_mesh_path", "write_ply", "read_ply", "encode_ply",
+    "write_obj", "read_obj", "encode_obj", "frame_file_name", "particles_file_name", "scene_pb2",
     "simulation_pb2", "MpmError", "Cancelled", "Unknown", "InvalidArgument", "DeadlineExceeded",
     "NotFound", "AlreadyExists", "PermissionDenied", "ResourceExhausted", "FailedPrecondition",
     "Aborted", "OutOfRange", "Unimplemented", "Internal", "Unavailable", "DataLoss",

@@ -18,7 +18,7 @@ import grpc
 from . import errors
 from ._stubs import health_pb2, scene_pb2, simulation_pb2, simulation_pb2_grpc
 from .frames import FrameAssembler, decode_frame
-from .scene import load_scene
+from .scene import check_enums, load_scene
 
 _pb = simulation_pb2
 
@@ -195,9 +195,12 @@ class Client:
 
         start_paused: create it PAUSED. labels: {key: value} for sessions(labels=...).
         mesh_path: extra folders for relative mesh paths. Returns the Session.
+        An enum value outside its enum raises InvalidArgument (a ValueError) before anything
+        is sent (scene.check_enums), as `mpmctl submit` refuses it.
         """
         request = _pb.CreateSessionRequest(scene=load_scene(scene, mesh_path, scene_dir),
                                            start_paused=start_paused, labels=labels or {})
+        check_enums(request.scene)
         return Session(self, self._call("CreateSession", request))
 
     def session(self, session_id):

@@ -34,8 +34,8 @@ class Unknown(MpmError):
     code = grpc.StatusCode.UNKNOWN
 
 
-class InvalidArgument(MpmError):
-    """A bad request or scene; details name each bad field."""
+class InvalidArgument(MpmError, ValueError):
+    """A bad request or scene; details name each bad field. Also a ValueError."""
     code = grpc.StatusCode.INVALID_ARGUMENT
 
 

@@ -103,6 +103,37 @@ def load_scene(scene, mesh_path=None, scene_dir=None):
     return message
 
 
+def check_enums(message):
+    """Raises InvalidArgument (also a ValueError) unless every enum field of `message` (e.g. an
+    mpm.v1.Scene; nested messages, repeated fields and map values included) holds one of its
+    enum's values. proto3 enums are open: JSON's "behavior": 7 parses and is kept as 7, which no
+    daemon knows. The details say each problem on a line with its field path, as `mpmctl
+    submit` and the daemon do (server/scene/enum_check.h):
+    "domain.walls.behavior: 7 is not a known WallBehavior".
+    """
+    problems = []
+    _enum_problems(message, "", problems)
+    if problems:
+        raise errors.InvalidArgument("\n".join(problems))
+
+
+def _enum_problems(message, path, problems):
+    for field, value in message.ListFields():
+        name = path + ("." if path else "") + field.name
+        if field.message_type is not None and field.message_type.GetOptions().map_entry:
+            entry = field.message_type.fields_by_name["value"]
+            items = [("%s[%s]" % (name, json.dumps(k)), value[k]) for k in sorted(value)]
+        elif field.label == field.LABEL_REPEATED:
+            entry, items = field, [("%s[%d]" % (name, i), v) for i, v in enumerate(value)]
+        else:
+            entry, items = field, [(name, value)]
+        for item_path, item in items:
+            if entry.type == entry.TYPE_MESSAGE:
+                _enum_problems(item, item_path, problems)
+            elif entry.type == entry.TYPE_ENUM and entry.enum_type.values_by_number.get(item) is None:
+                problems.append("%s: %d is not a known %s" % (item_path, item, entry.enum_type.name))
+
+
 def embed_meshes(scene, scene_dir=None, mesh_path=None):
     """Replaces every Object.mesh.path of `scene` (an mpm.v1.Scene, changed in place) by the bytes."""
     for i, obj in enumerate(scene.objects):
