@@ -29,4 +29,10 @@ std::string FormatNumber(double x) {
   return s.str();
 }
 
+std::string FormatNumbers(std::span<const double> values) {
+  std::string out;
+  for (const double x : values) out += (out.empty() ? "" : " ") + FormatNumber(x);
+  return out;
+}
+
 }  // namespace mpm

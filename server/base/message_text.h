@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -21,5 +22,9 @@ std::string CapEcho(std::string_view value);
 // `x` for a message: an integer-valued double with |x| < 2^53 as an integer ("4294967295",
 // not "4.29497e+09"); others as std::ostream prints them (6 significant digits).
 std::string FormatNumber(double x);
+
+// `values` for a message, each as FormatNumber writes it, separated by spaces ("0.5 -1 2"): a
+// point or a box corner, e.g. FormatNumbers({v.data(), 3}) for an Eigen vector.
+std::string FormatNumbers(std::span<const double> values);
 
 }  // namespace mpm

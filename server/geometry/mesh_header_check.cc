@@ -5,6 +5,8 @@
 #include <sstream>
 #include <vector>
 
+#include "base/message_text.h"
+
 namespace mpm {
 namespace {
 
@@ -38,28 +40,21 @@ bool Count(const std::string& s, double* value) {
   return true;
 }
 
-std::string Integer(double v) {
-  std::ostringstream out;
-  out.precision(0);
-  out << std::fixed << v;
-  return out.str();
-}
-
 Status CheckCounts(double vertices, double faces, double min_bytes, std::uintmax_t total_bytes,
                    const MeshLoadLimits& limits, const std::string& name) {
   if (min_bytes > double(total_bytes)) {
-    return InvalidArgumentError(name + " declares " + Integer(vertices) + " vertices and " +
-                                Integer(faces) + " faces, more than its " +
+    return InvalidArgumentError(name + " declares " + FormatNumber(vertices) + " vertices and " +
+                                FormatNumber(faces) + " faces, more than its " +
                                 std::to_string(total_bytes) + " bytes can hold");
   }
   if (vertices > double(limits.max_vertices)) {
     return {StatusCode::kResourceExhausted,
-            name + " has " + Integer(vertices) +
+            name + " has " + FormatNumber(vertices) +
                 " vertices, over the limit max_vertices = " + std::to_string(limits.max_vertices)};
   }
   if (faces > double(limits.max_triangles)) {
     return {StatusCode::kResourceExhausted,
-            name + " has " + Integer(faces) +
+            name + " has " + FormatNumber(faces) +
                 " faces, over the limit max_triangles = " + std::to_string(limits.max_triangles)};
   }
   return Status::Ok();

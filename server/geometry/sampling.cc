@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "base/message_text.h"
 #include "geometry/counter_hash.h"
 
 namespace mpm {
@@ -86,9 +87,9 @@ Status SampleMeshVolume(const TriMesh& mesh, double spacing, double jitter, std:
     if (warnings != nullptr) warnings->push_back(std::move(w));
   };
   if (!(spacing > 0) || !std::isfinite(spacing))
-    return InvalidArgumentError("spacing must be > 0, got " + std::to_string(spacing));
+    return InvalidArgumentError("spacing must be > 0, got " + FormatNumber(spacing));
   if (!(jitter >= 0 && jitter < 1))
-    return InvalidArgumentError("jitter must be in [0, 1), got " + std::to_string(jitter));
+    return InvalidArgumentError("jitter must be in [0, 1), got " + FormatNumber(jitter));
 
   // Open meshes fill too, where w > 1/2: Jacobson, Kavan and Sorkine-Hornung 2013, "Robust
   // inside-outside segmentation using generalized winding numbers", section 3.1, the discrete
@@ -117,8 +118,7 @@ Status SampleMeshVolume(const TriMesh& mesh, double spacing, double jitter, std:
                        double(LatticeCells(extent(2), spacing));
   if (cells > double(kMaxLatticeCells)) {
     return {StatusCode::kResourceExhausted,
-            "volume fill at spacing " + std::to_string(spacing) + " needs " +
-                std::to_string(static_cast<long long>(cells)) +
+            "volume fill at spacing " + FormatNumber(spacing) + " needs " + FormatNumber(cells) +
                 " lattice cells, over the limit of " + std::to_string(kMaxLatticeCells)};
   }
   if (Status s = SampleLattice(

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "base/message_text.h"
@@ -178,12 +177,12 @@ Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
     const Vec3d margin = Vec3d::Constant(o.spacing);
     if (!((o.bounds.min() + margin).array() >= domain.min().array()).all() ||
         !((o.bounds.max() - margin).array() <= domain.max().array()).all()) {
-      std::ostringstream m;
-      m << "its transformed bounding box [" << o.bounds.min().transpose() << "] to ["
-        << o.bounds.max().transpose() << "] m reaches outside the domain [0 0 0] to ["
-        << domain.max().transpose()
-        << "] m, so particles would lie outside the domain (check transform.translation and scale)";
-      invalid.Check(false, field, m.str());
+      const Vec3d lo = o.bounds.min(), hi = o.bounds.max(), extent = domain.max();
+      invalid.Check(false, field,
+                    "its transformed bounding box [" + FormatNumbers({lo.data(), 3}) + "] to [" +
+                        FormatNumbers({hi.data(), 3}) + "] m reaches outside the domain [0 0 0] to [" +
+                        FormatNumbers({extent.data(), 3}) +
+                        "] m, so particles would lie outside the domain (check transform.translation and scale)");
     }
     if (o.lattice_cells > kMaxLatticeCells)
       over_limit.Check(false, field,

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
+#include "base/message_text.h"
 #include "core/scene_defaults.h"
 
 namespace mpm {
@@ -27,12 +27,10 @@ Status ObjectSpacing(const v1::Object& o, const std::string& field, double dx, d
   *spacing = dx * defaults::kSpacingCells;
   if (s.has_spacing()) *spacing = s.spacing();
   if (s.has_particles_per_cell()) *spacing = dx / std::cbrt(double(s.particles_per_cell()));
-  if (*spacing < dx / 8 || *spacing > 4 * dx) {
-    std::ostringstream m;
-    m << field << ".sampling: spacing " << *spacing << " m is outside [dx / 8, 4 dx] = ["
-      << dx / 8 << ", " << 4 * dx << "]";
-    return InvalidArgumentError(m.str());
-  }
+  if (*spacing < dx / 8 || *spacing > 4 * dx)
+    return InvalidArgumentError(field + ".sampling: spacing " + FormatNumber(*spacing) +
+                                " m is outside [dx / 8, 4 dx] = [" + FormatNumber(dx / 8) + ", " +
+                                FormatNumber(4 * dx) + "]");
   return Status::Ok();
 }
 

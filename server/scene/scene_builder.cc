@@ -3,7 +3,6 @@
 #include <atomic>
 #include <cmath>
 #include <map>
-#include <sstream>
 
 #include <Eigen/Geometry>
 
@@ -176,7 +175,7 @@ Status SampleObject(const v1::Object& o, const std::string& field, const SceneBu
   }
   if (points->empty())
     return InvalidArgumentError(field + ": no particles: the shape is thinner than the spacing " +
-                                std::to_string(spacing) + " m");
+                                FormatNumber(spacing) + " m");
   return Status::Ok();
 }
 
@@ -271,11 +270,11 @@ Status BuildScene(const Scene& scene, const SceneBuildOptions& options, SceneSet
     for (const Vec3d& x : points)
       outside += !((x.array() >= lo.array()).all() && (x.array() < hi.array()).all());
     if (outside > 0) {
-      std::ostringstream s;
-      s << field << ": " << outside << " of " << points.size()
-        << " particles lie outside the domain [0, " << (m.resolution.cast<double>() * dx).transpose()
-        << "] m (check transform.translation and scale)";
-      return InvalidArgumentError(s.str());
+      const Vec3d extent = m.resolution.cast<double>() * dx;
+      return InvalidArgumentError(field + ": " + std::to_string(outside) + " of " +
+                                  std::to_string(points.size()) + " particles lie outside the domain [0, " +
+                                  FormatNumbers({extent.data(), 3}) +
+                                  "] m (check transform.translation and scale)");
     }
     const Vec3 velocity = ToVec(o.velocity()).cast<Real>();
     for (const Vec3d& x : points)

@@ -1,5 +1,5 @@
 // How messages echo values: CapEcho's cut, count and character boundary; FormatNumber's
-// integers.
+// integers, FormatNumbers' joined ones.
 #include "base/message_text.h"
 
 #include <cstdint>
@@ -34,6 +34,12 @@ TEST(MessageTextTest, FormatNumberPrintsIntegersAsIntegers) {
   EXPECT_EQ(FormatNumber(0.0083333333), "0.00833333");
   EXPECT_EQ(FormatNumber(1e300), "1e+300");  // beyond 2^53: not an exact integer any more
   EXPECT_EQ(FormatNumber(1.0 / 0.0), "inf");
+}
+
+TEST(MessageTextTest, FormatNumbersJoinsWithSpacesUnpadded) {
+  const double corner[] = {-0.1, 0.5, 4294967295.0};
+  EXPECT_EQ(FormatNumbers(corner), "-0.1 0.5 4294967295");  // Eigen's << pads and says 4.29497e+09
+  EXPECT_EQ(FormatNumbers({}), "");
 }
 
 TEST(MessageTextTest, ProblemsEchoThroughTheseRules) {

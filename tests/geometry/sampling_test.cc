@@ -201,10 +201,13 @@ TEST(SampleMeshVolumeTest, InsideOutMeshFillsWithAWarning) {
 
 TEST(SampleMeshVolumeTest, Errors) {
   std::vector<Vec3d> points;
-  EXPECT_EQ(SampleMeshVolume(testing::Box(), 0, 0, 1, &points, nullptr).code(),
-            StatusCode::kInvalidArgument);
-  EXPECT_EQ(SampleMeshVolume(testing::Box(), 0.1, 1, 1, &points, nullptr).code(),
-            StatusCode::kInvalidArgument);
+  // Numbers as base/message_text.h's FormatNumber writes them ("0", "1.5"; not "0.000000").
+  const Status no_spacing = SampleMeshVolume(testing::Box(), 0, 0, 1, &points, nullptr);
+  EXPECT_EQ(no_spacing.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(no_spacing.message(), "spacing must be > 0, got 0");
+  const Status jitter = SampleMeshVolume(testing::Box(), 0.1, 1.5, 1, &points, nullptr);
+  EXPECT_EQ(jitter.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(jitter.message(), "jitter must be in [0, 1), got 1.5");
   EXPECT_EQ(SampleMeshVolume(TriMesh(), 0.1, 0, 1, &points, nullptr).code(),
             StatusCode::kInvalidArgument);
   const Status thin = SampleMeshVolume(testing::Box(Vec3d::Zero(), Vec3d(1, 1, 0.001)), 0.1, 0, 1,
@@ -214,7 +217,8 @@ TEST(SampleMeshVolumeTest, Errors) {
   EXPECT_EQ(thin.message(), "no particles: the shape is thinner than the spacing");
   const Status huge = SampleMeshVolume(testing::Box(), 1e-4, 0, 1, &points, nullptr);
   EXPECT_EQ(huge.code(), StatusCode::kResourceExhausted);
-  EXPECT_THAT(huge.message(), HasSubstr("lattice cells"));
+  EXPECT_THAT(huge.message(), HasSubstr("volume fill at spacing 0.0001 needs "));
+  EXPECT_THAT(huge.message(), HasSubstr(" lattice cells, over the limit of "));
 }
 
 TEST(SampleMeshVolumeTest, BunnyFillMatchesItsVolume) {

@@ -145,6 +145,17 @@ TEST(AdmissionTest, MeshOutsideTheDomainIsRefusedBeforeFilling) {
                                       "[5 5 5] m reaches outside the domain [0 0 0] to [1 1 1] m"));
 }
 
+TEST(AdmissionTest, OutsideTheDomainPrintsTheBoxUnpadded) {
+  // A 1.5 m box at the centre of the 1 m domain: out on x only.
+  v1::Scene scene = OneObject(R"(}, "box": {"size": {"x": 1.5, "y": 0.2, "z": 0.2}})");
+  SceneSetup setup;
+  std::vector<std::string> warnings;
+  const Status st = BuildScene(scene, SceneBuildOptions{}, &setup, &warnings);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(st.message(), HasSubstr("objects[0]: its transformed bounding box [-0.25 0.4 0.4] to "
+                                      "[1.25 0.6 0.6] m reaches outside the domain [0 0 0] to [1 1 1] m"));
+}
+
 TEST(AdmissionTest, SessionMemoryLimitNamesTheEstimate) {
   v1::Scene scene = OneObject(R"(}, "sphere": {"radius": 0.2})");
   SceneLimits limits;

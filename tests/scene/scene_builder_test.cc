@@ -327,6 +327,21 @@ TEST(SceneBuilderTest, ObjectOutsideTheDomainIsRefused) {
   EXPECT_THAT(st.message(), HasSubstr("lie outside the domain"));
 }
 
+TEST(SceneBuilderTest, MessagesPrintNumbersShort) {
+  SceneSetup s;
+  // A 1 mm slab between two lattice layers (spacing 1/128 m): no particles.
+  Status st = Build(OneObject(R"("box": {"size": {"x": 0.25, "y": 0.25, "z": 0.001}})"), &s);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(st.message(), "objects[0]: no particles: the shape is thinner than the spacing 0.0078125 m");
+  // A spacing of 2,000,000 m: an integer, printed as one (not 2e+06).
+  st = Build(OneObject(R"("box": {"size": {"x": 0.25, "y": 0.25, "z": 0.25}})",
+                       R"(, "sampling": {"spacing": 2000000})"),
+             &s);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(st.message(), HasSubstr("objects[0].sampling: spacing 2000000 m is outside [dx / 8, 4 dx] = "
+                                      "[0.00195312, 0.0625]"));
+}
+
 TEST(SceneBuilderTest, ParticleLimitIsResourceExhausted) {
   v1::Scene scene;
   ASSERT_TRUE(ParseSceneJson(OneObject(R"("sphere": {"radius": 0.2})"), "t", &scene).ok());
