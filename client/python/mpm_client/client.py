@@ -18,7 +18,7 @@ import grpc
 from . import errors
 from ._stubs import health_pb2, scene_pb2, simulation_pb2, simulation_pb2_grpc
 from .frames import FrameAssembler, decode_frame
-from .scene import load_scene
+from .scene import check_enums, load_scene
 
 _pb = simulation_pb2
 
@@ -196,9 +196,12 @@ class Client:
 
         start_paused: create it PAUSED. labels: {key: value} for sessions(labels=...).
         mesh_path: extra folders for relative mesh paths. Returns the Session.
+        An enum value outside its enum raises InvalidArgument (a ValueError) before anything
+        is sent (scene.check_enums), as `mpmctl submit` refuses it.
         """
         request = _pb.CreateSessionRequest(scene=load_scene(scene, mesh_path, scene_dir),
                                            start_paused=start_paused, labels=labels or {})
+        check_enums(request.scene)
         return Session(self, self._call("CreateSession", request))
 
     def session(self, session_id):
@@ -314,7 +317,9 @@ class Session:
 
     def watch(self, timeout=None):
         """Iterates over the session's events (Event): a SNAPSHOT first, then one per state
-        change and per frame, until the session finishes. Each event updates this Session.
+        change and per frame (PROGRESS; frames produced while an event was on its way come in
+        one), until the session finishes: the last frame's PROGRESS, then STATE_CHANGED to the
+        end state. Each event updates this Session.
         timeout: seconds for the whole stream (DeadlineExceeded, also a TimeoutError, after)."""
         call = self._client._stream("WatchSession", _pb.WatchSessionRequest(session_id=self.id),
                                     timeout=timeout)
