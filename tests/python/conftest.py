@@ -45,9 +45,11 @@ class Daemon:
             self.log = open(os.path.join(log_dir or "/tmp", "mpmd-%d.log" % self.port), "w+")
             env = dict(os.environ, OMP_WAIT_POLICY="passive")
             env.pop("MPM_MESH_PATH", None)
+            # --admission-wait-ms: a refused scene is submit's error even on a loaded machine.
             self.proc = subprocess.Popen(
                 [MPMD, "--listen", self.address, "--threads", "1", "--max-running", "2",
-                 "--frame-memory", "256MiB", "--log-level", "warning", *extra],
+                 "--frame-memory", "256MiB", "--admission-wait-ms", "20000",
+                 "--log-level", "warning", *extra],
                 stdout=self.log, stderr=subprocess.STDOUT, env=env)
             if self._wait_ready():
                 return

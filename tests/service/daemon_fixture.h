@@ -39,6 +39,9 @@ inline DaemonOptions TestOptions() {
   o.frame_memory = std::size_t(256) << 20;
   o.sessions.threads = 1;
   o.sessions.max_running = 1;
+  // A refused scene is CreateSession's answer even on a loaded machine (or a sanitizer build);
+  // building_test sets 0 to test the other path.
+  o.service.admission_wait = std::chrono::seconds(20);
   SetLogLevel(LogLevel::kError);
   return o;
 }
