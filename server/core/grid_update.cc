@@ -49,7 +49,6 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
                            g(0), g(1), g(2), 0, g(0), g(1), g(2), 0};
   constexpr NodeLaneBit k1 = ~NodeLaneBit(0);
   constexpr NodeRowBits kXyz{k1, k1, k1, 0, k1, k1, k1, 0, k1, k1, k1, 0, k1, k1, k1, 0};
-  constexpr NodeRowBits kMassLane{3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15};
   const Vec3i n = model.resolution;
   const int bound = model.bound;
 
@@ -58,7 +57,7 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
   for (int r = 0; r < kBlockWidth * kBlockWidth; ++r) {
     Real* p = nodes[r * kBlockWidth].v;
     const NodeRow row = LoadRow(p);
-    const NodeRow m = __builtin_shuffle(row, kMassLane);
+    const NodeRow m = MassLanes(row);
     const NodeRowBits has_mass = !(m <= Real(0));
     const NodeRow v = row * (Real(1) / m) + dv_gravity;
     const NodeRowBits out = (reinterpret_cast<NodeRowBits>(v) & has_mass & kXyz) |

@@ -46,4 +46,15 @@ inline NodeRow LoadHalfRow(const Real* p) {
 }
 inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
 
+// Each node's mass (lane 3, 7, 11, 15) in all four of its lanes. GCC and clang (the fuzz build)
+// spell the shuffle differently.
+inline NodeRow MassLanes(const NodeRow& row) {
+#if defined(__clang__)
+  return __builtin_shufflevector(row, row, 3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15);
+#else
+  constexpr NodeRowBits kMassLane{3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15};
+  return __builtin_shuffle(row, kMassLane);
+#endif
+}
+
 }  // namespace mpm
