@@ -1,15 +1,25 @@
 #include "wire/frame_assembler.h"
 
+#include <algorithm>
+#include <cstdint>
+
 #include "base/checksum.h"
 #include "wire/frame_codec.h"
 
 namespace mpm {
+namespace {
+
+// Bytes reserved ahead of the data: total_bytes comes from the peer, so at most this much is
+// taken on its word; a larger frame's buffer grows as its chunks arrive.
+constexpr std::uint64_t kMaxReserve = 64 << 20;
+
+}  // namespace
 
 Status FrameAssembler::Begin(const FrameHeader& header) {
   if (in_frame_) return InternalError("frame header before the previous frame's end");
   header_ = header;
   data_.clear();
-  data_.reserve(header_.total_bytes);
+  data_.reserve(std::min(header_.total_bytes, kMaxReserve));
   in_frame_ = true;
   return Status::Ok();
 }

@@ -15,7 +15,8 @@ namespace mpm {
 
 class FrameAssembler {
  public:
-  // Starts a frame. INTERNAL between a header and its end.
+  // Starts a frame. INTERNAL between a header and its end. Memory follows the data received,
+  // not header.total_bytes (a header may announce any size).
   Status Begin(const FrameHeader& header);
   // Appends the next data chunk. INTERNAL outside a frame; DATA_LOSS past header.total_bytes.
   Status Append(std::string_view data);

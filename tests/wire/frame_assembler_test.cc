@@ -1,8 +1,9 @@
 // FrameAssembler: header, data chunks and end make a verified, decoded frame; DATA_LOSS for a
 // CRC-32 mismatch, more data than announced and a short frame; INTERNAL for pieces out of
-// order; the next frame may begin after any of these.
+// order; the next frame may begin after any of these; a huge announced size costs nothing.
 #include "wire/frame_assembler.h"
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -120,6 +121,23 @@ TEST_F(FrameAssemblerTest, PiecesOutOfOrderAreInternal) {
   Feed(&a, 7);
   ASSERT_TRUE(a.End(End(), &back).ok());
   ExpectSameFrame(back, frame_);
+}
+
+// Found by tests/fuzz/frame_fuzz (corpus/frame/huge_total_bytes): Begin reserved total_bytes
+// up front, so a 40-byte header announcing 2^62 or 2^40 bytes threw std::length_error or
+// std::bad_alloc out of Begin (mpmctl ended in std::terminate).
+TEST_F(FrameAssemblerTest, AHugeAnnouncedSizeAllocatesNothingAheadOfTheData) {
+  for (const std::uint64_t total : {std::uint64_t(1) << 62, std::uint64_t(1) << 40}) {
+    FrameAssembler a;
+    FrameHeader header = encoded_.header;
+    header.total_bytes = total;
+    ASSERT_TRUE(a.Begin(header).ok());
+    EXPECT_LE(a.data().capacity(), std::size_t(64) << 20);
+    Feed(&a, 512);
+    Frame back;
+    const Status s = a.End(End(), &back);
+    EXPECT_EQ(s.code(), StatusCode::kDataLoss) << s.ToString();
+  }
 }
 
 TEST_F(FrameAssemblerTest, DecodeErrorsAfterTheChecksPass) {
