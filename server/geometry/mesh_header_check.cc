@@ -83,8 +83,13 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
       {"char", 1},   {"int8", 1},    {"uchar", 1},  {"uint8", 1},  {"short", 2}, {"int16", 2},
       {"ushort", 2}, {"uint16", 2},  {"int", 4},    {"int32", 4},  {"uint", 4},  {"uint32", 4},
       {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
+  // assimp 5.2.5's PLY reader reads past the end of a header that never ends (fuzzing found
+  // it: tests/fuzz/corpus/mesh/ply_no_end_header).
   const std::size_t end = head.find("end_header");
-  if (end == std::string_view::npos) return Status::Ok();
+  if (end == std::string_view::npos) {
+    return InvalidArgumentError(name + ": PLY header without end_header in its first " +
+                                std::to_string(head.size()) + " bytes");
+  }
   std::istringstream lines{std::string(head.substr(0, end))};
   std::string line;
   bool ascii = true;

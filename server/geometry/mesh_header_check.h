@@ -17,10 +17,11 @@ namespace mpm {
 // `head`: the first bytes of the file (64 KiB is plenty), `total_bytes` its whole size, `name`
 // how messages name it. Recognises OFF (first token ends in "OFF": OFF, COFF, NOFF, STOFF,
 // 4OFF, nOFF) and PLY ("ply" then the header up to end_header) by content, whatever the file
-// extension; anything else, or a header it cannot read, passes (assimp then decides).
+// extension; anything else, or a header it cannot read otherwise, passes (assimp then decides).
 // - kInvalidArgument: the declared elements need more bytes than the file has (at least
 //   6 bytes a vertex and 4 a face in OFF; per PLY element the sum of its properties' sizes,
-//   2 bytes a property in ASCII).
+//   2 bytes a property in ASCII); a PLY header with no end_header in `head` (assimp's reader
+//   would run past the end of the bytes).
 // - kResourceExhausted: more vertices than limits.max_vertices or more faces than
 //   limits.max_triangles declared.
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,

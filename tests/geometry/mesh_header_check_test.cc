@@ -1,4 +1,4 @@
-// Declared OFF / PLY counts checked before assimp allocates for them.
+// Declared OFF / PLY counts checked before assimp allocates for them; PLY headers must end.
 #include "geometry/mesh_header_check.h"
 
 #include <gmock/gmock.h>
@@ -38,6 +38,13 @@ TEST(CheckDeclaredCountsTest, CountsTooLargeForTheFileAreInvalid) {
   const std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nend_header\n";
   EXPECT_EQ(CheckDeclaredCounts(ply, 1000, {}, "big.ply").code(), StatusCode::kInvalidArgument);
+}
+
+TEST(CheckDeclaredCountsTest, PlyHeaderWithoutEndIsInvalid) {
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
+  const Status s = CheckDeclaredCounts(ply, ply.size(), {}, "open.ply");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(), "open.ply: PLY header without end_header in its first 55 bytes");
 }
 
 TEST(CheckDeclaredCountsTest, CountsOverTheLimitsAreExhausted) {

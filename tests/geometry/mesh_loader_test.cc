@@ -443,6 +443,15 @@ TEST(LoadMeshBytesTest, BadInputs) {
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
 }
 
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/ply_no_end_header): assimp's PLY reader ran past
+// the end of these 20 bytes (SEGV); a PLY header must now end within the bytes.
+TEST(LoadMeshBytesTest, PlyWithoutEndHeaderIsRefusedBeforeImport) {
+  const Loaded l = LoadBytes(std::string("ply\nformat binary_\0\0", 20), "ply");
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(l.status.message(),
+            "mesh bytes (format \"ply\"): PLY header without end_header in its first 20 bytes");
+}
+
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
   const Loaded l = LoadBytes("v 5 5 5\nv 0 0 0\nv 1 0 0\nv 7 7 7\nv 0 1 0\nf 2 3 5\n", "obj");
   ASSERT_TRUE(l.status.ok()) << l.status.ToString();
