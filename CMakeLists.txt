@@ -7,6 +7,7 @@ option(MPM_BUILD_TESTS "Build the tests" ON)
 option(MPM_BUILD_BENCH "Build the benchmark programs" ON)
 option(MPM_NATIVE "Optimise for this machine's CPU (-march=native); not for images" OFF)
 option(MPM_DOUBLE "Build the engine in double precision (reference runs)" OFF)
+option(MPM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -36,6 +37,17 @@ configure_file(server/base/version.h.in ${PROJECT_BINARY_DIR}/generated/mpm_vers
 add_library(mpm_version INTERFACE)
 target_include_directories(mpm_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
+# Fuzzing: every target of ours (generated proto code included) with ASan and UBSan (UB aborts)
+# and libFuzzer's coverage hooks; tests/fuzz links the fuzzers. Asserts stay on.
+if(MPM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MPM_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+                      -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(proto)
 if(MPM_BUILD_SERVER)
   add_subdirectory(server)
@@ -52,4 +64,7 @@ if(MPM_BUILD_TESTS)
 endif()
 if(MPM_BUILD_BENCH)
   add_subdirectory(tests/bench)
+endif()
+if(MPM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
