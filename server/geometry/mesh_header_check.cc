@@ -77,19 +77,44 @@ Status CheckOff(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
                      total_bytes, limits, name);
 }
 
+// Where the PLY header's "end_header" line starts. assimp 5.2.5's PLY reader looks for the
+// next '\n' past the end of its buffer when a header line holds a NUL, '\r' or '\f', and reads
+// on (or loops) when no line is "end_header": fuzzing found both (tests/fuzz/corpus/mesh/
+// ply_*). So the header must be text lines (tabs and a '\r' before the '\n' allowed) up to a
+// line "end_header" (blanks around it allowed).
+Status PlyHeaderEnd(std::string_view head, const std::string& name, std::size_t* end) {
+  int number = 0;
+  for (std::size_t at = 0; at < head.size();) {
+    const std::size_t newline = head.find('\n', at);
+    if (newline == std::string_view::npos) break;
+    std::string_view line = head.substr(at, newline - at);
+    ++number;
+    if (line.ends_with('\r')) line.remove_suffix(1);
+    for (const unsigned char c : line) {
+      if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        return InvalidArgumentError(name + ": PLY header line " + std::to_string(number) +
+                                    " holds a control character");
+      }
+    }
+    const std::size_t first = line.find_first_not_of(" \t"), last = line.find_last_not_of(" \t");
+    if (first != std::string_view::npos && line.substr(first, last + 1 - first) == "end_header") {
+      *end = at;
+      return Status::Ok();
+    }
+    at = newline + 1;
+  }
+  return InvalidArgumentError(name + ": PLY header without an end_header line in its first " +
+                              std::to_string(head.size()) + " bytes");
+}
+
 Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoadLimits& limits,
                 const std::string& name) {
   static const std::map<std::string, double> kSizes = {
       {"char", 1},   {"int8", 1},    {"uchar", 1},  {"uint8", 1},  {"short", 2}, {"int16", 2},
       {"ushort", 2}, {"uint16", 2},  {"int", 4},    {"int32", 4},  {"uint", 4},  {"uint32", 4},
       {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
-  // assimp 5.2.5's PLY reader reads past the end of a header that never ends (fuzzing found
-  // it: tests/fuzz/corpus/mesh/ply_no_end_header).
-  const std::size_t end = head.find("end_header");
-  if (end == std::string_view::npos) {
-    return InvalidArgumentError(name + ": PLY header without end_header in its first " +
-                                std::to_string(head.size()) + " bytes");
-  }
+  std::size_t end = 0;
+  if (Status s = PlyHeaderEnd(head, name, &end); !s.ok()) return s;
   std::istringstream lines{std::string(head.substr(0, end))};
   std::string line;
   bool ascii = true;

@@ -20,8 +20,9 @@ namespace mpm {
 // extension; anything else, or a header it cannot read otherwise, passes (assimp then decides).
 // - kInvalidArgument: the declared elements need more bytes than the file has (at least
 //   6 bytes a vertex and 4 a face in OFF; per PLY element the sum of its properties' sizes,
-//   2 bytes a property in ASCII); a PLY header with no end_header in `head` (assimp's reader
-//   would run past the end of the bytes).
+//   2 bytes a property in ASCII); a PLY header that is not text lines up to an end_header
+//   line within `head` (control characters in a line, no such line: assimp's reader would run
+//   past the end of the bytes or loop).
 // - kResourceExhausted: more vertices than limits.max_vertices or more faces than
 //   limits.max_triangles declared.
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,

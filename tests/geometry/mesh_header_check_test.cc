@@ -40,11 +40,19 @@ TEST(CheckDeclaredCountsTest, CountsTooLargeForTheFileAreInvalid) {
   EXPECT_EQ(CheckDeclaredCounts(ply, 1000, {}, "big.ply").code(), StatusCode::kInvalidArgument);
 }
 
-TEST(CheckDeclaredCountsTest, PlyHeaderWithoutEndIsInvalid) {
-  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
-  const Status s = CheckDeclaredCounts(ply, ply.size(), {}, "open.ply");
+TEST(CheckDeclaredCountsTest, PlyHeadersMustBeTextLinesUpToEndHeader) {
+  const std::string open = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
+  Status s = CheckDeclaredCounts(open, open.size(), {}, "open.ply");
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(s.message(), "open.ply: PLY header without end_header in its first 55 bytes");
+  EXPECT_EQ(s.message(), "open.ply: PLY header without an end_header line in its first 55 bytes");
+  constexpr char kNul[] = "ply\nformat ascii 1.0\ncomment a\0b\nend_header\n";
+  s = CheckDeclaredCounts(std::string_view(kNul, sizeof kNul - 1), sizeof kNul - 1, {}, "nul.ply");
+  EXPECT_EQ(s.message(), "nul.ply: PLY header line 3 holds a control character");
+  // CRLF lines and blanks around end_header are fine; what follows the header is not looked at.
+  constexpr char kCrlf[] = "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 0\r\n"
+                           "property float x\r\n end_header \t\r\n\0\r\x01";
+  const std::string_view crlf(kCrlf, sizeof kCrlf - 1);
+  EXPECT_TRUE(CheckDeclaredCounts(crlf, crlf.size(), {}, "crlf.ply").ok());
 }
 
 TEST(CheckDeclaredCountsTest, CountsOverTheLimitsAreExhausted) {

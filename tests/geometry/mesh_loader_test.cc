@@ -443,13 +443,26 @@ TEST(LoadMeshBytesTest, BadInputs) {
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
 }
 
-// Found by tests/fuzz/mesh_fuzz (corpus/mesh/ply_no_end_header): assimp's PLY reader ran past
-// the end of these 20 bytes (SEGV); a PLY header must now end within the bytes.
-TEST(LoadMeshBytesTest, PlyWithoutEndHeaderIsRefusedBeforeImport) {
-  const Loaded l = LoadBytes(std::string("ply\nformat binary_\0\0", 20), "ply");
-  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(l.status.message(),
-            "mesh bytes (format \"ply\"): PLY header without end_header in its first 20 bytes");
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/ply_*): assimp's PLY reader ran past the end of
+// these bytes (SEGV) or looped for ever (the comment); a PLY header must now be text lines up to
+// an end_header line.
+TEST(LoadMeshBytesTest, PlyHeadersAssimpCannotEndAreRefusedBeforeImport) {
+  constexpr char kNoEnd[] = "ply\nformat binary_\0";
+  constexpr char kControl[] =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\016end_header\n\0\0\0";
+  constexpr char kInside[] = "ply\nformat ascii 1.0\nxend_header\n";
+  constexpr char kComment[] = "ply\nformat ascii 1.0\ncomment end_header\n";
+  const std::string name = "mesh bytes (format \"ply\"): PLY header ";
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string(kNoEnd, sizeof kNoEnd), name + "without an end_header line in its first 20 bytes"},
+      {std::string(kControl, sizeof kControl), name + "line 4 holds a control character"},
+      {std::string(kInside, sizeof kInside), name + "without an end_header line in its first 34 bytes"},
+      {kComment, name + "without an end_header line in its first 40 bytes"}};
+  for (const auto& [bytes, message] : cases) {
+    const Loaded l = LoadBytes(bytes, "ply");
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(l.status.message(), message);
+  }
 }
 
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
