@@ -144,7 +144,9 @@ Status ParseHeader(std::string_view head, std::string_view name, Header* header)
     return bad(line_number, "expected \"element vertex <count>\", got " + Quoted(line));
   }
   const std::string_view digits = line.substr(kElement.size());
-  if (digits.empty() || digits.size() > 18 ||
+  // Decimal digits as std::to_string writes them: no leading zero (so that a file read back is
+  // exactly the file written).
+  if (digits.empty() || digits.size() > 18 || (digits.size() > 1 && digits[0] == '0') ||
       !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
     return bad(line_number, "bad vertex count " + Quoted(digits));
   }

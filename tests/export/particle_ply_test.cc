@@ -256,6 +256,9 @@ TEST_F(ParticlePlyTest, ForeignOrCorruptedHeadersNameTheLine) {
   EXPECT_THAT(error("binary_little_endian", "binary_big_endian"), HasSubstr("line 2: unsupported format"));
   EXPECT_THAT(error("vertex 1", "vertex -1"), HasSubstr("line 3: bad vertex count \"-1\""));
   EXPECT_THAT(error("vertex 1", "vertex 1x"), HasSubstr("line 3: bad vertex count"));
+  // Found by tests/fuzz/particle_ply_fuzz (corpus/particle_ply/leading_zero): "01" was read as 1,
+  // a header WriteParticlePly never writes.
+  EXPECT_THAT(error("vertex 1", "vertex 01"), HasSubstr("line 3: bad vertex count \"01\""));
   EXPECT_THAT(error("element vertex", "element face"), HasSubstr("line 3: expected \"element vertex <count>\""));
   EXPECT_THAT(error("float x", "double x"),
               HasSubstr("line 4: expected \"property float x\", got \"property double x\""));
