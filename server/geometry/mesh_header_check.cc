@@ -1,41 +1,30 @@
 #include "geometry/mesh_header_check.h"
 
-#include <cstdlib>
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
 #include <map>
 #include <sstream>
-#include <vector>
 
 namespace mpm {
 namespace {
 
 constexpr double kOffVertexBytes = 6, kOffFaceBytes = 4;
+// assimp's signature check reads this many bytes (BaseImporter::SearchFileHeaderForToken).
+constexpr std::size_t kSignatureBytes = 200;
 
-// Whitespace-separated tokens of `text`, '#' comments removed (OFF).
-std::vector<std::string> Tokens(std::string_view text, std::size_t max_tokens) {
-  std::vector<std::string> tokens;
-  std::size_t i = 0;
-  while (i < text.size() && tokens.size() < max_tokens) {
-    const char c = text[i];
-    if (c == '#') {
-      while (i < text.size() && text[i] != '\n') ++i;
-    } else if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
-      ++i;
-    } else {
-      const std::size_t start = i;
-      while (i < text.size() && text[i] != ' ' && text[i] != '\t' && text[i] != '\r' &&
-             text[i] != '\n' && text[i] != '#')
-        ++i;
-      tokens.emplace_back(text.substr(start, i - start));
-    }
-  }
-  return tokens;
+bool StartsWithNoCase(std::string_view text, std::string_view prefix) {
+  return text.size() >= prefix.size() &&
+         std::equal(prefix.begin(), prefix.end(), text.begin(),
+                    [](char a, char b) { return a == std::tolower(static_cast<unsigned char>(b)); });
 }
 
-// A non-negative decimal integer; false if `s` is not one. Saturates to a huge double.
-bool Count(const std::string& s, double* value) {
-  if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  *value = std::strtod(s.c_str(), nullptr);
-  return true;
+// The value of the decimal digits at the start of `s` (0 if none), as a double: what assimp's
+// strtoul10 reads, before it wraps to 32 bits.
+double LeadingNumber(std::string_view s) {
+  double v = 0;
+  for (std::size_t i = 0; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i) v = v * 10 + (s[i] - '0');
+  return v;
 }
 
 std::string Integer(double v) {
@@ -65,14 +54,74 @@ Status CheckCounts(double vertices, double faces, double min_bytes, std::uintmax
   return Status::Ok();
 }
 
+// The text assimp 5.2.5's text readers parse (BaseImporter::TextFileToBuffer): a UTF-8 BOM
+// dropped. (UTF-16 and UTF-32 data keep their BOM, which no OFF header starts with.)
+std::string_view AssimpText(std::string_view head) {
+  if (head.starts_with("\xEF\xBB\xBF")) head.remove_prefix(3);
+  return head;
+}
+
+// The vertex and face counts that assimp 5.2.5's OFF reader (OFFLoader.cpp) allocates for,
+// from its header parse mirrored: after blanks and '#' lines the optional prefixes ST, C, N, 4
+// and n, then "OFF" (optional: without it the counts come first), a dimension after n, then
+// the counts, each the digits up to the next non-digit (a "4" prefix takes a first digit 4 for
+// itself, as in assimp). False where assimp refuses the header
+// itself (under 8 bytes, no count, a zero count, more than 3 dimensions).
+bool OffCounts(std::string_view text, std::uintmax_t total_bytes, double* vertices, double* faces) {
+  if (total_bytes < 8) return false;
+  const std::size_t end = text.size() + 1;  // assimp's buffer ends with a NUL
+  std::size_t i = 0;
+  auto c = [&](std::size_t k) { return k < text.size() ? text[k] : '\0'; };
+  auto blanks = [&] {
+    while (c(i) == ' ' || c(i) == '\t' || c(i) == '\r' || c(i) == '\n') ++i;
+  };
+  auto next_token = [&] {
+    blanks();
+    while (i < end && (c(i) == '#' || c(i) == '\n' || c(i) == '\r')) {
+      while (c(i) != '\r' && c(i) != '\n' && c(i) != '\0') ++i;
+      while (c(i) == '\r' || c(i) == '\n') ++i;
+      blanks();
+    }
+  };
+  auto number = [&](std::uint32_t* wrapped) {
+    const double v = LeadingNumber(text.substr(std::min(i, text.size())));
+    std::uint32_t w = 0;
+    for (; c(i) >= '0' && c(i) <= '9'; ++i) w = w * 10 + std::uint32_t(c(i) - '0');
+    if (wrapped != nullptr) *wrapped = w;
+    return v;
+  };
+  next_token();
+  if (i + 2 < end && c(i) == 'S' && c(i + 1) == 'T') i += 2;
+  if (i + 1 < end && c(i) == 'C') ++i;
+  if (i + 1 < end && c(i) == 'N') ++i;
+  if (i + 1 < end && c(i) == '4') ++i;
+  const bool dimension = i + 1 < end && c(i) == 'n';
+  if (dimension) ++i;
+  if (i + 3 < end && c(i) == 'O' && c(i + 1) == 'F' && c(i + 2) == 'F') {
+    i += 3;
+    next_token();
+  } else {
+    next_token();
+    if (i + 1 >= end || c(i) < '0' || c(i) > '9') return false;
+  }
+  if (dimension) {
+    std::uint32_t dims = 0;
+    number(&dims);
+    next_token();
+    if (dims > 3) return false;
+  }
+  std::uint32_t v = 0, f = 0;
+  next_token();
+  *vertices = number(&v);
+  next_token();
+  *faces = number(&f);
+  return v != 0 && f != 0;
+}
+
 Status CheckOff(std::string_view head, std::uintmax_t total_bytes, const MeshLoadLimits& limits,
                 const std::string& name) {
-  const std::vector<std::string> t = Tokens(head, 4);
-  // nOFF has the dimension before the counts.
-  const std::size_t first = t[0].find('n') != std::string::npos ? 2 : 1;
   double vertices = 0, faces = 0;
-  if (t.size() < first + 2 || !Count(t[first], &vertices) || !Count(t[first + 1], &faces))
-    return Status::Ok();
+  if (!OffCounts(AssimpText(head), total_bytes, &vertices, &faces)) return Status::Ok();
   return CheckCounts(vertices, faces, vertices * kOffVertexBytes + faces * kOffFaceBytes,
                      total_bytes, limits, name);
 }
@@ -107,6 +156,20 @@ Status PlyHeaderEnd(std::string_view head, const std::string& name, std::size_t*
                               std::to_string(head.size()) + " bytes");
 }
 
+// Whether assimp's PLY reader takes `head` as PLY: its first line (after a leading line end,
+// which it skips up to the next '\n') starts with "ply" in any case (PlyLoader.cpp).
+bool PlyMagic(std::string_view head) {
+  if (!head.empty() && (head[0] == '\r' || head[0] == '\n' || head[0] == '\0' || head[0] == '\f')) {
+    const std::size_t newline = head.find('\n');
+    if (newline == std::string_view::npos) return false;
+    head.remove_prefix(newline + 1);
+  }
+  return StartsWithNoCase(head, "ply");
+}
+
+// Counts as assimp's PLY reader takes them: an element's count is the digits that start its
+// third word; its properties end at the first of a type assimp does not know. Every element's
+// items cost at least one byte (assimp allocates for each).
 Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoadLimits& limits,
                 const std::string& name) {
   static const std::map<std::string, double> kSizes = {
@@ -119,7 +182,9 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
   std::string line;
   bool ascii = true;
   double vertices = 0, faces = 0, min_bytes = 0;
-  double count = 0;  // items of the current element
+  double count = 0, item_bytes = 0;  // the current element's items and the bytes of one
+  bool properties_end = false;       // a property assimp does not know ended its list
+  auto close_element = [&] { min_bytes += count * std::max(1.0, item_bytes); };
   while (std::getline(lines, line)) {
     std::istringstream words(line);
     std::string keyword, a, b;
@@ -127,29 +192,49 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
     if (keyword == "format") {
       ascii = a == "ascii";
     } else if (keyword == "element") {
-      if (!Count(b, &count)) return Status::Ok();
-      if (a == "vertex") vertices = count;
-      if (a == "face") faces = count;
-    } else if (keyword == "property") {
+      close_element();
+      count = LeadingNumber(b);
+      item_bytes = 0;
+      properties_end = false;
+      if (a == "vertex") vertices += count;
+      if (a == "face" || a == "tristrips") faces += count;
+    } else if (keyword == "property" && !properties_end) {
       // A list costs at least its count; a scalar its size (2 bytes in ASCII: digit, blank).
       const auto size = kSizes.find(a == "list" ? b : a);
-      if (size == kSizes.end()) return Status::Ok();
-      min_bytes += count * (ascii ? 2 : size->second);
+      if (size == kSizes.end()) {
+        properties_end = true;
+      } else {
+        item_bytes += ascii ? 2 : size->second;
+      }
     }
   }
+  close_element();
   return CheckCounts(vertices, faces, min_bytes, total_bytes, limits, name);
+}
+
+// Whether assimp may pick the importer whose signature is `token` for `head` when the format
+// hint does not decide: the token within the first 200 bytes, any case, NULs removed.
+bool HasSignature(std::string_view head, std::string_view token) {
+  std::string text;
+  for (const char c : head.substr(0, kSignatureBytes))
+    if (c != '\0') text += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text.find(token) != std::string::npos;
 }
 
 }  // namespace
 
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,
-                           const MeshLoadLimits& limits, const std::string& name) {
-  const std::vector<std::string> first = Tokens(head.substr(0, 256), 1);
-  if (first.empty()) return Status::Ok();
-  const std::string& magic = first[0];
-  if (magic.size() >= 3 && magic.size() <= 6 && magic.compare(magic.size() - 3, 3, "OFF") == 0)
-    return CheckOff(head, total_bytes, limits, name);
-  if (magic == "ply") return CheckPly(head, total_bytes, limits, name);
+                           const MeshLoadLimits& limits, std::string_view format,
+                           const std::string& name) {
+  // OFF: the hint, or assimp's signature (the first 3 bytes are "off" in any case).
+  if (format == "off" || StartsWithNoCase(head, "off")) {
+    if (Status s = CheckOff(head, total_bytes, limits, name); !s.ok()) return s;
+  }
+  if (format == "ply" || HasSignature(head, "ply")) {
+    if (PlyMagic(head)) return CheckPly(head, total_bytes, limits, name);
+    if (format == "ply")
+      return InvalidArgumentError(name + ": not a PLY file (its first line does not start with \"ply\")");
+  }
   return Status::Ok();
 }
 

@@ -2,7 +2,8 @@
 //
 // assimp's OFF and PLY readers size their arrays from the header's counts: a 309-byte OFF file
 // declaring 353,535,235,358 vertices (assimp's invalid/OutOfMemory.off) makes it allocate
-// 15 GB. This check refuses such files from their first bytes. Text only: no assimp here.
+// 15 GB, a 26-byte "OFF400000000 1 0" 4.8 GB. This check refuses such files from their first
+// bytes. Text only: no assimp here.
 #pragma once
 
 #include <cstdint>
@@ -14,18 +15,26 @@
 
 namespace mpm {
 
-// `head`: the first bytes of the file (64 KiB is plenty), `total_bytes` its whole size, `name`
-// how messages name it. Recognises OFF (first token ends in "OFF": OFF, COFF, NOFF, STOFF,
-// 4OFF, nOFF) and PLY ("ply" then the header up to end_header) by content, whatever the file
-// extension; anything else, or a header it cannot read otherwise, passes (assimp then decides).
+// `head`: the first bytes of the file (64 KiB is plenty), `total_bytes` its whole size, `format`
+// the format hint or file extension (lower case, no dot; "" if none), `name` how messages name
+// it. The checks follow assimp 5.2.5's own parse of these headers, so that assimp allocates
+// for no count they let through; they apply wherever assimp may read the file as OFF or PLY:
+// - OFF: `format` "off", or content starting with "off" in any case (assimp's signature). The
+//   counts assimp reads (optional ST, C, N, 4, n prefixes and "OFF", then the vertex and face
+//   counts: digits up to a non-digit), after a UTF-8 BOM.
+// - PLY: `format` "ply", or "ply" in the first 200 bytes (assimp's signature) with a first line
+//   starting with "ply" in any case (assimp's magic). With `format` "ply" and no such line:
+//   kInvalidArgument (not a PLY file).
+// Anything else, or an OFF header assimp refuses itself, passes (assimp then decides).
 // - kInvalidArgument: the declared elements need more bytes than the file has (at least
-//   6 bytes a vertex and 4 a face in OFF; per PLY element the sum of its properties' sizes,
-//   2 bytes a property in ASCII); a PLY header that is not text lines up to an end_header
-//   line within `head` (control characters in a line, no such line: assimp's reader would run
-//   past the end of the bytes or loop).
+//   6 bytes a vertex and 4 a face in OFF; per item of each PLY element the sum of its
+//   properties' sizes, 2 bytes a property in ASCII, at least 1); a PLY header that is not text
+//   lines up to an end_header line within `head` (control characters in a line, no such line:
+//   assimp's reader would run past the end of the bytes or loop).
 // - kResourceExhausted: more vertices than limits.max_vertices or more faces than
 //   limits.max_triangles declared.
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,
-                           const MeshLoadLimits& limits, const std::string& name);
+                           const MeshLoadLimits& limits, std::string_view format,
+                           const std::string& name);
 
 }  // namespace mpm

@@ -296,14 +296,16 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
         " bytes, over the limit max_bytes = " + std::to_string(limits.max_bytes));
   }
   // The head for the declared counts; OBJ: the whole text, for the file's own vertex list.
-  const bool obj = Lower(fs::path(path).extension().string()) == ".obj";
+  std::string format = Lower(fs::path(path).extension().string());
+  if (!format.empty()) format.erase(0, 1);  // the dot
+  const bool obj = format == "obj";
   std::string text(obj ? bytes : std::min<std::uintmax_t>(bytes, kHeadBytes), '\0');
   {
     std::ifstream in(path, std::ios::binary);
     if (!in.read(text.data(), static_cast<std::streamsize>(text.size())))
       return InvalidArgumentError("cannot read " + path);
   }
-  if (Status s = CheckDeclaredCounts(text, bytes, limits, path); !s.ok()) return s;
+  if (Status s = CheckDeclaredCounts(text, bytes, limits, format, path); !s.ok()) return s;
 
   Assimp::Importer importer;
   Configure(&importer);
@@ -336,7 +338,7 @@ Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,
         " bytes, over the limit max_bytes = " + std::to_string(limits.max_bytes));
   }
   if (bytes.empty()) return InvalidArgumentError(name + " is empty");
-  if (Status s = CheckDeclaredCounts(bytes, bytes.size(), limits, name); !s.ok()) return s;
+  if (Status s = CheckDeclaredCounts(bytes, bytes.size(), limits, hint, name); !s.ok()) return s;
 
   Assimp::Importer importer;
   Configure(&importer);

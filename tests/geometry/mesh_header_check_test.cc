@@ -15,55 +15,85 @@ const std::string kCubeOff =
     "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n";
 
 TEST(CheckDeclaredCountsTest, PlausibleHeadersPass) {
-  EXPECT_TRUE(CheckDeclaredCounts(kCubeOff, kCubeOff.size(), {}, "cube.off").ok());
+  EXPECT_TRUE(CheckDeclaredCounts(kCubeOff, kCubeOff.size(), {}, "off", "cube.off").ok());
   const std::string ply =
       "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\n"
       "property float y\nproperty float z\nelement face 6\nproperty list uchar int "
       "vertex_indices\nend_header\n";
-  EXPECT_TRUE(CheckDeclaredCounts(ply, ply.size() + 8 * 12 + 6 * 17, {}, "cube.ply").ok());
+  EXPECT_TRUE(CheckDeclaredCounts(ply, ply.size() + 8 * 12 + 6 * 17, {}, "ply", "cube.ply").ok());
   // Other formats and unreadable headers are left to assimp.
-  EXPECT_TRUE(CheckDeclaredCounts("v 0 0 0\n", 8, {}, "a.obj").ok());
-  EXPECT_TRUE(CheckDeclaredCounts("OFF\nBINARY\n", 11, {}, "b.off").ok());
-  EXPECT_TRUE(CheckDeclaredCounts("", 0, {}, "empty").ok());
+  EXPECT_TRUE(CheckDeclaredCounts("v 0 0 0\n", 8, {}, "obj", "a.obj").ok());
+  EXPECT_TRUE(CheckDeclaredCounts("OFF\nBINARY\n", 11, {}, "off", "b.off").ok());
+  EXPECT_TRUE(CheckDeclaredCounts("", 0, {}, "", "empty").ok());
 }
 
 TEST(CheckDeclaredCountsTest, CountsTooLargeForTheFileAreInvalid) {
   // assimp's invalid/OutOfMemory.off: 353,535,235,358 vertices in 309 bytes.
   const std::string off = "OFF\n353535235358 6 0\n-0.5 -0.5 0.5\n";
-  const Status s = CheckDeclaredCounts(off, 309, {}, "OutOfMemory.off");
+  const Status s = CheckDeclaredCounts(off, 309, {}, "off", "OutOfMemory.off");
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s.message(),
             "OutOfMemory.off declares 353535235358 vertices and 6 faces, more than its 309 "
             "bytes can hold");
   const std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nend_header\n";
-  EXPECT_EQ(CheckDeclaredCounts(ply, 1000, {}, "big.ply").code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(CheckDeclaredCounts(ply, 1000, {}, "ply", "big.ply").code(), StatusCode::kInvalidArgument);
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_*, ply_*): headers that assimp 5.2.5 reads
+// as huge counts but the check did not recognise, so 20-odd bytes made assimp allocate 4.8 GB.
+TEST(CheckDeclaredCountsTest, CountsAreReadAsAssimpReadsThem) {
+  auto code = [](std::string_view text, std::string_view format) {
+    return CheckDeclaredCounts(text, text.size(), {}, format, "m").code();
+  };
+  constexpr StatusCode kInvalid = StatusCode::kInvalidArgument;
+  // OFF: counts right after "OFF", no "OFF" at all, prefixes, the signature without a hint.
+  EXPECT_EQ(code("OFF400000000 1 0\n1 2 3\n", "off"), kInvalid);
+  EXPECT_EQ(code("500000000 1 0\n1 2 3\n", "off"), kInvalid);
+  EXPECT_EQ(code("\n# c\nSTCN4nOFF 3 500000000 1 0\n", "off"), kInvalid);
+  EXPECT_EQ(code("\xEF\xBB\xBFOFF 500000000 1 0\n1 2 3\n", "off"), kInvalid);
+  EXPECT_EQ(code("OFF 500000000 1 0\n1 2 3\n", ""), kInvalid);
+  EXPECT_TRUE(CheckDeclaredCounts("oFf 500000000 1 0\n", 18, {}, "", "m").ok());  // assimp: invalid
+  // What assimp refuses itself passes: a "4" prefix takes the first digit, a zero count.
+  EXPECT_TRUE(CheckDeclaredCounts("400000000 1 0\n", 14, {}, "off", "m").ok());
+  EXPECT_TRUE(CheckDeclaredCounts("OFF 500000000 0 0\n", 18, {}, "off", "m").ok());
+  // PLY: any case, a count with trailing junk, a property type that ends the list early.
+  EXPECT_EQ(code("PLY\nformat ascii 1.0\nelement vertex 400000000\nproperty float x\nend_header\n", ""),
+            kInvalid);
+  EXPECT_EQ(code("ply\nformat ascii 1.0\nelement vertex 400000000x\nproperty float x\nend_header\n",
+                 "ply"),
+            kInvalid);
+  EXPECT_EQ(code("ply\nformat ascii 1.0\nelement vertex 400000000\nproperty foo x\nend_header\n",
+                 "ply"),
+            kInvalid);
+  const Status s = CheckDeclaredCounts("v 0 0 0\n", 8, {}, "ply", "m");
+  EXPECT_EQ(s.message(), "m: not a PLY file (its first line does not start with \"ply\")");
 }
 
 TEST(CheckDeclaredCountsTest, PlyHeadersMustBeTextLinesUpToEndHeader) {
   const std::string open = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
-  Status s = CheckDeclaredCounts(open, open.size(), {}, "open.ply");
+  Status s = CheckDeclaredCounts(open, open.size(), {}, "ply", "open.ply");
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s.message(), "open.ply: PLY header without an end_header line in its first 55 bytes");
   constexpr char kNul[] = "ply\nformat ascii 1.0\ncomment a\0b\nend_header\n";
-  s = CheckDeclaredCounts(std::string_view(kNul, sizeof kNul - 1), sizeof kNul - 1, {}, "nul.ply");
+  s = CheckDeclaredCounts(std::string_view(kNul, sizeof kNul - 1), sizeof kNul - 1, {}, "ply", "nul.ply");
   EXPECT_EQ(s.message(), "nul.ply: PLY header line 3 holds a control character");
   // CRLF lines and blanks around end_header are fine; what follows the header is not looked at.
   constexpr char kCrlf[] = "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 0\r\n"
                            "property float x\r\n end_header \t\r\n\0\r\x01";
   const std::string_view crlf(kCrlf, sizeof kCrlf - 1);
-  EXPECT_TRUE(CheckDeclaredCounts(crlf, crlf.size(), {}, "crlf.ply").ok());
+  EXPECT_TRUE(CheckDeclaredCounts(crlf, crlf.size(), {}, "ply", "crlf.ply").ok());
 }
 
 TEST(CheckDeclaredCountsTest, CountsOverTheLimitsAreExhausted) {
   MeshLoadLimits limits;
   limits.max_vertices = 7;
-  Status s = CheckDeclaredCounts(kCubeOff, kCubeOff.size(), limits, "cube.off");
+  Status s = CheckDeclaredCounts(kCubeOff, kCubeOff.size(), limits, "off", "cube.off");
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
   EXPECT_THAT(s.message(), HasSubstr("8 vertices, over the limit max_vertices = 7"));
   limits = {};
   limits.max_triangles = 5;
-  s = CheckDeclaredCounts(kCubeOff, kCubeOff.size(), limits, "cube.off");
+  s = CheckDeclaredCounts(kCubeOff, kCubeOff.size(), limits, "off", "cube.off");
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
   EXPECT_THAT(s.message(), HasSubstr("6 faces, over the limit max_triangles = 5"));
 }

@@ -465,6 +465,18 @@ TEST(LoadMeshBytesTest, PlyHeadersAssimpCannotEndAreRefusedBeforeImport) {
   }
 }
 
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_counts_after_magic, ply_upper_case_magic):
+// these headers got past the declared-count check and assimp allocated 4.8 GB for each.
+TEST(LoadMeshBytesTest, HugeCountsInHeadersAssimpAcceptsAreRefusedBeforeImport) {
+  for (const auto& [bytes, format] :
+       {std::pair<std::string, std::string>{"OFF400000000 1 0\n1 2 3\n", "off"},
+        {"PLY\nformat ascii 1.0\nelement vertex 400000000\nproperty float x\nend_header\n1\n", "ply"}}) {
+    const Loaded l = LoadBytes(bytes, format);
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << bytes;
+    EXPECT_THAT(l.status.message(), HasSubstr("declares 400000000 vertices"));
+  }
+}
+
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
   const Loaded l = LoadBytes("v 5 5 5\nv 0 0 0\nv 1 0 0\nv 7 7 7\nv 0 1 0\nf 2 3 5\n", "obj");
   ASSERT_TRUE(l.status.ok()) << l.status.ToString();
