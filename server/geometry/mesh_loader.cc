@@ -10,9 +10,11 @@
 #include <fstream>
 #include <memory>
 #include <new>
+#include <sstream>
 #include <string_view>
 #include <unordered_map>
 
+#include <assimp/BaseImporter.h>
 #include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/MemoryIOWrapper.h>
@@ -75,7 +77,34 @@ class SingleBufferIOSystem : public Assimp::IOSystem {
   const std::string& bytes_;
 };
 
+bool IsReadFormat(std::string_view format) {
+  return std::find(kMeshFormats.begin(), kMeshFormats.end(), format) != kMeshFormats.end();
+}
+
+// INVALID_ARGUMENT unless `format` (an extension, lower case, no dot) is empty or read.
+Status CheckFormat(const std::string& format, const std::string& name) {
+  if (format.empty() || IsReadFormat(format)) return Status::Ok();
+  std::string formats;
+  for (std::string_view f : kMeshFormats) (formats += formats.empty() ? "" : ", ") += f;
+  return InvalidArgumentError(name + ": format not read (formats read: " + formats + ")");
+}
+
+// Removes (and deletes) every importer that reads none of kMeshFormats, so that neither a
+// hint nor assimp's guess from the content reaches them.
+void KeepReadFormatImporters(Assimp::Importer* importer) {
+  for (std::size_t i = importer->GetImporterCount(); i-- > 0;) {
+    std::istringstream extensions(importer->GetImporterInfo(i)->mFileExtensions);
+    bool read = false;
+    for (std::string e; extensions >> e;) read |= IsReadFormat(e);
+    if (read) continue;
+    Assimp::BaseImporter* unread = importer->GetImporter(i);
+    importer->UnregisterLoader(unread);  // gives it back to us
+    delete unread;
+  }
+}
+
 void Configure(Assimp::Importer* importer) {
+  KeepReadFormatImporters(importer);
   importer->SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, kRemovedComponents);
   // Points and lines stay as their own meshes (SortByPType splits them out) so that the
   // conversion below can count what it drops.
@@ -298,6 +327,7 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
   // The head for the declared counts; OBJ: the whole text, for the file's own vertex list.
   std::string format = Lower(fs::path(path).extension().string());
   if (!format.empty()) format.erase(0, 1);  // the dot
+  if (Status s = CheckFormat(format, path); !s.ok()) return s;
   const bool obj = format == "obj";
   std::string text(obj ? bytes : std::min<std::uintmax_t>(bytes, kHeadBytes), '\0');
   {
@@ -332,6 +362,7 @@ Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,
     return InvalidArgumentError("bad mesh format hint \"" + CapEcho(format_hint) +
                                 "\": expected a file extension such as \"obj\" or \"glb\"");
   }
+  if (Status s = CheckFormat(hint, name); !s.ok()) return s;
   if (bytes.size() > limits.max_bytes) {
     return ResourceExhausted(
         name + " is " + std::to_string(bytes.size()) +

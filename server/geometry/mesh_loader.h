@@ -1,5 +1,12 @@
-// Loading triangle meshes from files or bytes in any format assimp reads (OBJ, PLY, STL, glTF /
-// GLB, FBX, ...) into our own TriMesh. assimp stays inside mesh_loader.cc.
+// Loading triangle meshes from files or bytes (OBJ, PLY, STL, OFF, NFF, glTF / GLB, FBX, 3DS:
+// kMeshFormats) into our own TriMesh. assimp stays inside mesh_loader.cc.
+//
+// Formats: only those of kMeshFormats, the ones documented, tested and fuzzed without a
+// finding behind our checks (tests/fuzz/mesh_fuzz, README "Fuzzing"). assimp 5.2.5's other
+// importers are removed from every load, so that neither a file extension, a format hint nor
+// assimp's guess from the content reaches them: fuzzing crashed several within minutes (MD5
+// and ASE read out of bounds, OpenGEX aborts on an assertion, DirectX and Collada files of a
+// few KiB take gigabytes).
 //
 // What a load gives:
 // - Every mesh of the scene, with its node transforms applied, merged into one TriMesh in the
@@ -15,22 +22,29 @@
 // Errors (the message names the file, or "mesh bytes (format "glb")"):
 // - kNotFound: the file does not exist.
 // - kInvalidArgument: assimp cannot read it (assimp's own message follows), no triangles,
-//   a non-finite coordinate, a bad format hint, header counts the file is too small for.
+//   a non-finite coordinate, a bad format hint, a format (extension or hint) not in
+//   kMeshFormats, header counts the file is too small for.
 // - kResourceExhausted: over a MeshLoadLimits field (the message names the field and count).
 // Memory: OFF and PLY headers are checked against the limits before assimp allocates (see
 // mesh_header_check.h); the other limits apply after import, so a crafted file in another
-// format (e.g. DirectX .x counts, FBX compressed arrays) can still make assimp allocate far
-// more than its size before the load fails.
+// format (e.g. FBX compressed arrays) can still make assimp allocate far more than its size
+// before the load fails.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "base/status.h"
 #include "geometry/tri_mesh.h"
 
 namespace mpm {
+
+// The formats read, by file extension or format hint (lower case, no dot).
+inline constexpr std::array<std::string_view, 9> kMeshFormats = {"obj", "ply", "stl", "off", "nff",
+                                                                 "glb", "gltf", "fbx", "3ds"};
 
 struct MeshLoadLimits {
   std::size_t max_vertices = 5'000'000;    // as imported (OBJ: `v` statements)
@@ -46,8 +60,8 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
                     std::vector<std::string>* warnings);
 
 // Loads a mesh from `bytes` in memory. `format_hint` is the file extension the bytes would
-// have ("obj", "ply", "stl", "glb", "fbx"; a leading dot and upper case are accepted; empty
-// lets assimp guess from the content). The bytes must be self-contained: references to other
+// have (one of kMeshFormats; a leading dot and upper case are accepted; empty lets assimp guess
+// from the content among those formats). The bytes must be self-contained: references to other
 // files (mtllib, external glTF buffers, textures) are never opened, so a remote scene cannot
 // make the server read local files. Same results and errors as LoadMeshFile otherwise.
 Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,

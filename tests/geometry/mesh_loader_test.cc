@@ -438,7 +438,10 @@ TEST(LoadMeshBytesTest, BadInputs) {
   EXPECT_THAT(l.status.message(), HasSubstr("format hint"));
   l = LoadBytes("this is not a mesh in any format", "xyz");
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"xyz\")"));
+  EXPECT_THAT(l.status.message(), HasSubstr("mesh bytes (format \"xyz\"): format not read"));
+  l = LoadBytes("this is not a mesh in any format", "");
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")"));
   l = LoadBytes("solid x\nendsolid x\n", "stl");
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
 }
@@ -475,6 +478,32 @@ TEST(LoadMeshBytesTest, HugeCountsInHeadersAssimpAcceptsAreRefusedBeforeImport) 
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << bytes;
     EXPECT_THAT(l.status.message(), HasSubstr("declares 400000000 vertices"));
   }
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/refused_*): assimp 5.2.5 crashed on a few KiB
+// of MD5 and ASE (reads out of bounds), aborted on an OpenGEX assertion and took gigabytes for
+// DirectX and Collada files. Only kMeshFormats are read, by hint, extension or content.
+TEST(LoadMeshBytesTest, OnlyTheFormatsReadReachAssimp) {
+  SKIP_WITHOUT_ASSIMP_MODELS();
+  const std::string models = testing::AssimpModels();
+  for (const auto& [path, format] : {std::pair<std::string, std::string>{"/MD5/SimpleCube.md5mesh", "md5mesh"},
+                                     {"/X/test.x", "x"},
+                                     {"/Collada/duck.dae", "dae"},
+                                     {"/OpenGEX/Example.ogex", "ogex"}}) {
+    const std::string bytes = ReadBytes(models + path);
+    ASSERT_FALSE(bytes.empty()) << path;
+    Loaded l = LoadBytes(bytes, format);
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
+    EXPECT_EQ(l.status.message(), "mesh bytes (format \"" + format +
+                                      "\"): format not read (formats read: obj, ply, stl, off, nff, "
+                                      "glb, gltf, fbx, 3ds)");
+    l = LoadBytes(bytes, "");  // assimp's guess from the content finds no importer for them
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
+    EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")")) << path;
+    l = LoadFile(models + path);
+    EXPECT_THAT(l.status.message(), HasSubstr(models + path + ": format not read")) << path;
+  }
+  EXPECT_TRUE(LoadBytes(ReadBytes(models + "/3DS/RotatingCube.3DS"), "").status.ok());
 }
 
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
