@@ -5,6 +5,7 @@ add_library(mpm_geometry
   mesh_header_check.cc
   mesh_loader.cc
   obj_vertices.cc
+  off_reading.cc
   sampling.cc
   tri_mesh.cc
   winding_number.cc

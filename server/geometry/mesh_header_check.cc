@@ -6,10 +6,11 @@
 #include <map>
 #include <sstream>
 
+#include "geometry/off_reading.h"
+
 namespace mpm {
 namespace {
 
-constexpr double kOffVertexBytes = 6, kOffFaceBytes = 4;
 // assimp's signature check reads this many bytes (BaseImporter::SearchFileHeaderForToken).
 constexpr std::size_t kSignatureBytes = 200;
 
@@ -54,76 +55,29 @@ Status CheckCounts(double vertices, double faces, double min_bytes, std::uintmax
   return Status::Ok();
 }
 
-// The text assimp 5.2.5's text readers parse (BaseImporter::TextFileToBuffer): a UTF-8 BOM
-// dropped. (UTF-16 and UTF-32 data keep their BOM, which no OFF header starts with.)
-std::string_view AssimpText(std::string_view head) {
-  if (head.starts_with("\xEF\xBB\xBF")) head.remove_prefix(3);
-  return head;
-}
+constexpr double kOffVertexBytes = 6, kOffFaceBytes = 4;
 
-// The vertex and face counts that assimp 5.2.5's OFF reader (OFFLoader.cpp) allocates for,
-// from its header parse mirrored: after blanks and '#' lines the optional prefixes ST, C, N, 4
-// and n, then "OFF" (optional: without it the counts come first), a dimension after n, then
-// the counts, each the digits up to the next non-digit (a "4" prefix takes a first digit 4 for
-// itself, as in assimp). False where assimp refuses the header
-// itself (under 8 bytes, no count, a zero count, more than 3 dimensions).
-bool OffCounts(std::string_view text, std::uintmax_t total_bytes, double* vertices, double* faces) {
-  if (total_bytes < 8) return false;
-  const std::size_t end = text.size() + 1;  // assimp's buffer ends with a NUL
-  std::size_t i = 0;
-  auto c = [&](std::size_t k) { return k < text.size() ? text[k] : '\0'; };
-  auto blanks = [&] {
-    while (c(i) == ' ' || c(i) == '\t' || c(i) == '\r' || c(i) == '\n') ++i;
-  };
-  auto next_token = [&] {
-    blanks();
-    while (i < end && (c(i) == '#' || c(i) == '\n' || c(i) == '\r')) {
-      while (c(i) != '\r' && c(i) != '\n' && c(i) != '\0') ++i;
-      while (c(i) == '\r' || c(i) == '\n') ++i;
-      blanks();
-    }
-  };
-  auto number = [&](std::uint32_t* wrapped) {
-    const double v = LeadingNumber(text.substr(std::min(i, text.size())));
-    std::uint32_t w = 0;
-    for (; c(i) >= '0' && c(i) <= '9'; ++i) w = w * 10 + std::uint32_t(c(i) - '0');
-    if (wrapped != nullptr) *wrapped = w;
-    return v;
-  };
-  next_token();
-  if (i + 2 < end && c(i) == 'S' && c(i + 1) == 'T') i += 2;
-  if (i + 1 < end && c(i) == 'C') ++i;
-  if (i + 1 < end && c(i) == 'N') ++i;
-  if (i + 1 < end && c(i) == '4') ++i;
-  const bool dimension = i + 1 < end && c(i) == 'n';
-  if (dimension) ++i;
-  if (i + 3 < end && c(i) == 'O' && c(i + 1) == 'F' && c(i + 2) == 'F') {
-    i += 3;
-    next_token();
-  } else {
-    next_token();
-    if (i + 1 >= end || c(i) < '0' || c(i) > '9') return false;
-  }
-  if (dimension) {
-    std::uint32_t dims = 0;
-    number(&dims);
-    next_token();
-    if (dims > 3) return false;
-  }
-  std::uint32_t v = 0, f = 0;
-  next_token();
-  *vertices = number(&v);
-  next_token();
-  *faces = number(&f);
-  return v != 0 && f != 0;
-}
-
+// What assimp 5.2.5's OFF reader would make of the file (off_reading.h), after the UTF-8 BOM
+// its text reading drops (UTF-16 and UTF-32 data keep their BOM, which no OFF header starts
+// with). `head` must be the whole file (CheckNeedsWholeFile).
 Status CheckOff(std::string_view head, std::uintmax_t total_bytes, const MeshLoadLimits& limits,
                 const std::string& name) {
-  double vertices = 0, faces = 0;
-  if (!OffCounts(AssimpText(head), total_bytes, &vertices, &faces)) return Status::Ok();
-  return CheckCounts(vertices, faces, vertices * kOffVertexBytes + faces * kOffFaceBytes,
-                     total_bytes, limits, name);
+  if (head.starts_with("\xEF\xBB\xBF")) head.remove_prefix(3);
+  const OffReading r = ReadOff(head, total_bytes);
+  if (!r.header) return Status::Ok();
+  if (Status s = CheckCounts(r.vertices, r.faces, r.vertices * kOffVertexBytes + r.faces * kOffFaceBytes,
+                             total_bytes, limits, name);
+      !s.ok())
+    return s;
+  if (r.long_line != 0) {
+    return InvalidArgumentError(name + ": OFF line " + std::to_string(r.long_line) +
+                                " is 4096 bytes or longer");
+  }
+  if (r.face_count_wraps) {
+    return InvalidArgumentError(name + ": more OFF face lines without 1 to 9 indices than the " +
+                                Integer(r.faces) + " faces declared");
+  }
+  return Status::Ok();
 }
 
 // Where the PLY header's "end_header" line starts. assimp 5.2.5's PLY reader looks for the
@@ -223,11 +177,15 @@ bool HasSignature(std::string_view head, std::string_view token) {
 
 }  // namespace
 
+bool CheckNeedsWholeFile(std::string_view head, std::string_view format) {
+  return format == "off" || StartsWithNoCase(head, "off");
+}
+
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,
                            const MeshLoadLimits& limits, std::string_view format,
                            const std::string& name) {
   // OFF: the hint, or assimp's signature (the first 3 bytes are "off" in any case).
-  if (format == "off" || StartsWithNoCase(head, "off")) {
+  if (CheckNeedsWholeFile(head, format)) {
     if (Status s = CheckOff(head, total_bytes, limits, name); !s.ok()) return s;
   }
   if (format == "ply" || HasSignature(head, "ply")) {

@@ -20,8 +20,8 @@ namespace mpm {
 // it. The checks follow assimp 5.2.5's own parse of these headers, so that assimp allocates
 // for no count they let through; they apply wherever assimp may read the file as OFF or PLY:
 // - OFF: `format` "off", or content starting with "off" in any case (assimp's signature). The
-//   counts assimp reads (optional ST, C, N, 4, n prefixes and "OFF", then the vertex and face
-//   counts: digits up to a non-digit), after a UTF-8 BOM.
+//   counts assimp reads (geometry/off_reading.h), after a UTF-8 BOM; `head` must then be the
+//   whole file (CheckNeedsWholeFile), as the vertex and face lines are read too.
 // - PLY: `format` "ply", or "ply" in the first 200 bytes (assimp's signature) with a first line
 //   starting with "ply" in any case (assimp's magic). With `format` "ply" and no such line:
 //   kInvalidArgument (not a PLY file).
@@ -30,9 +30,14 @@ namespace mpm {
 //   6 bytes a vertex and 4 a face in OFF; per item of each PLY element the sum of its
 //   properties' sizes, 2 bytes a property in ASCII, at least 1); a PLY header that is not text
 //   lines up to an end_header line within `head` (control characters in a line, no such line:
-//   assimp's reader would run past the end of the bytes or loop).
+//   assimp's reader would run past the end of the bytes or loop); an OFF line of 4096 bytes or
+//   more, or more face lines without 1 to 9 indices than faces declared (assimp's reader would
+//   overflow its line buffer, or count its faces below zero and read far past them).
 // - kResourceExhausted: more vertices than limits.max_vertices or more faces than
 //   limits.max_triangles declared.
+// Whether CheckDeclaredCounts needs the whole file rather than its head (OFF: see above).
+bool CheckNeedsWholeFile(std::string_view head, std::string_view format);
+
 Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,
                            const MeshLoadLimits& limits, std::string_view format,
                            const std::string& name);

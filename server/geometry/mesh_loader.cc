@@ -45,7 +45,7 @@ constexpr int kRemovedComponents =
 // (assimp parses to float; we parse to double).
 constexpr double kObjMatchTolerance = 1e-6;
 
-// Bytes of a non-OBJ file read for CheckDeclaredCounts.
+// Bytes of a non-OBJ file read for CheckDeclaredCounts (all of it where it needs them).
 constexpr std::uintmax_t kHeadBytes = 64 << 10;
 
 Status ResourceExhausted(std::string message) {
@@ -330,11 +330,15 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
   if (Status s = CheckFormat(format, path); !s.ok()) return s;
   const bool obj = format == "obj";
   std::string text(obj ? bytes : std::min<std::uintmax_t>(bytes, kHeadBytes), '\0');
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in.read(text.data(), static_cast<std::streamsize>(text.size())))
+  std::ifstream in(path, std::ios::binary);
+  if (!in.read(text.data(), static_cast<std::streamsize>(text.size())))
+    return InvalidArgumentError("cannot read " + path);
+  if (text.size() < bytes && CheckNeedsWholeFile(text, format)) {
+    text.resize(bytes);
+    if (!in.read(text.data() + kHeadBytes, static_cast<std::streamsize>(bytes - kHeadBytes)))
       return InvalidArgumentError("cannot read " + path);
   }
+  in.close();
   if (Status s = CheckDeclaredCounts(text, bytes, limits, format, path); !s.ok()) return s;
 
   Assimp::Importer importer;

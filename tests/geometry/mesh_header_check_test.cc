@@ -70,6 +70,23 @@ TEST(CheckDeclaredCountsTest, CountsAreReadAsAssimpReadsThem) {
   EXPECT_EQ(s.message(), "m: not a PLY file (its first line does not start with \"ply\")");
 }
 
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_face_count_wraps): assimp counts its faces
+// down for every face line without 1 to 9 indices and, below zero, reads far past its faces
+// (SEGV); a line of 4096 bytes or more overflows its line buffer by one byte.
+TEST(CheckDeclaredCountsTest, OffBodiesAssimpMisreadsAreInvalid) {
+  const std::string wraps = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\nx\nx\n3 0 1 2\n";
+  Status s = CheckDeclaredCounts(wraps, wraps.size(), {}, "off", "w.off");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(), "w.off: more OFF face lines without 1 to 9 indices than the 1 faces declared");
+  const std::string one_skipped = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\nx\n3 0 1 2\n";
+  EXPECT_TRUE(CheckDeclaredCounts(one_skipped, one_skipped.size(), {}, "off", "o.off").ok());
+  const std::string long_line = "OFF\n3 1 0\n0 0 0" + std::string(5000, ' ') + "\n1 0 0\n0 1 0\n3 0 1 2\n";
+  s = CheckDeclaredCounts(long_line, long_line.size(), {}, "off", "l.off");
+  EXPECT_EQ(s.message(), "l.off: OFF line 1 is 4096 bytes or longer");
+  EXPECT_TRUE(CheckNeedsWholeFile("OFF\n", "") && CheckNeedsWholeFile("v 0 0 0\n", "off"));
+  EXPECT_FALSE(CheckNeedsWholeFile("ply\n", "ply"));
+}
+
 TEST(CheckDeclaredCountsTest, PlyHeadersMustBeTextLinesUpToEndHeader) {
   const std::string open = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
   Status s = CheckDeclaredCounts(open, open.size(), {}, "ply", "open.ply");

@@ -2,6 +2,8 @@
 // files, limits, and bytes-versus-file equality.
 #include "geometry/mesh_loader.h"
 
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -478,6 +480,25 @@ TEST(LoadMeshBytesTest, HugeCountsInHeadersAssimpAcceptsAreRefusedBeforeImport) 
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << bytes;
     EXPECT_THAT(l.status.message(), HasSubstr("declares 400000000 vertices"));
   }
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_face_count_wraps): two face lines without
+// indices for one face declared made assimp read far past its faces (SEGV), from bytes and from
+// a file whose face lines lie beyond the first 64 KiB.
+TEST(LoadMeshBytesTest, OffFaceLinesAssimpCountsBelowZeroAreRefused) {
+  const std::string faces = "x\nx\n3 0 1 2\n";
+  Loaded l = LoadBytes("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n" + faces, "off");
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr("more OFF face lines without 1 to 9 indices"));
+  const std::filesystem::path path =
+      std::filesystem::path(::testing::TempDir()) / ("off_face_lines_" + std::to_string(getpid()) + ".off");
+  std::string big = "OFF\n20000 1 0\n";
+  for (int v = 0; v < 20000; ++v) big += "0 0 0\n";
+  std::ofstream(path, std::ios::binary) << big << faces;
+  l = LoadFile(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr(path.string() + ": more OFF face lines"));
 }
 
 // Found by tests/fuzz/mesh_fuzz (corpus/mesh/refused_*): assimp 5.2.5 crashed on a few KiB
