@@ -38,12 +38,13 @@ add_library(mpm_version INTERFACE)
 target_include_directories(mpm_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 # Fuzzing: every target of ours (generated proto code included) with ASan and UBSan (UB aborts)
-# and libFuzzer's coverage hooks; tests/fuzz links the fuzzers. Asserts stay on.
+# and libFuzzer's coverage hooks; tests/fuzz links the fuzzers. Line tables only (enough for
+# stack traces); asserts stay on (scripts/fuzz.sh configures CMAKE_BUILD_TYPE=None).
 if(MPM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MPM_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
-  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+  add_compile_options(-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=address,undefined
                       -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS)
   add_link_options(-fsanitize=address,undefined)
 endif()

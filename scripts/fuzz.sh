@@ -19,7 +19,7 @@ scripts/deps.sh
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 start=$(date +%s)
-cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug \
+cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=None \
   -DMPM_FUZZ=ON -DMPM_BUILD_TESTS=OFF -DMPM_BUILD_BENCH=OFF -DMPM_BUILD_CLIENT=OFF "${launcher[@]}" >/dev/null
 cmake --build "$build" --target mpm_fuzz
 echo "fuzz.sh: build took $(($(date +%s) - start)) s" >&2
@@ -35,11 +35,12 @@ export UBSAN_OPTIONS=print_stacktrace=1
 run() {
   local t=$1 log=$build/logs/$1.log
   mkdir -p "$corpus/new/$t"
-  local dict=()
+  local dirs=("$corpus/new/$t" "$corpus/seeds/$t") dict=()
+  [[ -d tests/fuzz/corpus/$t ]] && dirs+=("tests/fuzz/corpus/$t")
   [[ -f tests/fuzz/$t.dict ]] && dict=(-dict="tests/fuzz/$t.dict")
   local begin rc=0
   begin=$(date +%s.%N)
-  "$build/tests/fuzz/${t}_fuzz" "$corpus/new/$t" "$corpus/seeds/$t" tests/fuzz/corpus/$t "${dict[@]}" \
+  "$build/tests/fuzz/${t}_fuzz" "${dirs[@]}" "${dict[@]}" \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -detect_leaks=1 -print_final_stats=1 \
     -artifact_prefix="$build/artifacts/$t-" > "$log" 2>&1 || rc=$?
   echo "fuzz.sh: wall $(awk -v a="$begin" -v b="$(date +%s.%N)" 'BEGIN { print b - a }') rc $rc" >> "$log"
@@ -47,9 +48,16 @@ run() {
 
 for t in "${targets[@]}"; do
   [[ -x $build/tests/fuzz/${t}_fuzz ]] || { echo "fuzz.sh: no target $t" >&2; exit 2; }
-  while [[ $(jobs -rp | wc -l) -ge $parallel ]]; do wait -n || true; done
+done
+running=0
+for t in "${targets[@]}"; do
+  if [[ $running -ge $parallel ]]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
   echo "fuzz.sh: $t for $seconds s" >&2
   run "$t" &
+  running=$((running + 1))
 done
 wait
 
