@@ -2,6 +2,8 @@
 // files, limits, and bytes-versus-file equality.
 #include "geometry/mesh_loader.h"
 
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -438,9 +440,91 @@ TEST(LoadMeshBytesTest, BadInputs) {
   EXPECT_THAT(l.status.message(), HasSubstr("format hint"));
   l = LoadBytes("this is not a mesh in any format", "xyz");
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"xyz\")"));
+  EXPECT_THAT(l.status.message(), HasSubstr("mesh bytes (format \"xyz\"): format not read"));
+  l = LoadBytes("this is not a mesh in any format", "");
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")"));
   l = LoadBytes("solid x\nendsolid x\n", "stl");
   EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/ply_*): assimp's PLY reader ran past the end of
+// these bytes (SEGV) or looped for ever (the comment); a PLY header must now be text lines up to
+// an end_header line.
+TEST(LoadMeshBytesTest, PlyHeadersAssimpCannotEndAreRefusedBeforeImport) {
+  constexpr char kNoEnd[] = "ply\nformat binary_\0";
+  constexpr char kControl[] =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\016end_header\n\0\0\0";
+  constexpr char kInside[] = "ply\nformat ascii 1.0\nxend_header\n";
+  constexpr char kComment[] = "ply\nformat ascii 1.0\ncomment end_header\n";
+  const std::string name = "mesh bytes (format \"ply\"): PLY header ";
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string(kNoEnd, sizeof kNoEnd), name + "without an end_header line in its first 20 bytes"},
+      {std::string(kControl, sizeof kControl), name + "line 4 holds a control character"},
+      {std::string(kInside, sizeof kInside), name + "without an end_header line in its first 34 bytes"},
+      {kComment, name + "without an end_header line in its first 40 bytes"}};
+  for (const auto& [bytes, message] : cases) {
+    const Loaded l = LoadBytes(bytes, "ply");
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(l.status.message(), message);
+  }
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_counts_after_magic, ply_upper_case_magic):
+// these headers got past the declared-count check and assimp allocated 4.8 GB for each.
+TEST(LoadMeshBytesTest, HugeCountsInHeadersAssimpAcceptsAreRefusedBeforeImport) {
+  for (const auto& [bytes, format] :
+       {std::pair<std::string, std::string>{"OFF400000000 1 0\n1 2 3\n", "off"},
+        {"PLY\nformat ascii 1.0\nelement vertex 400000000\nproperty float x\nend_header\n1\n", "ply"}}) {
+    const Loaded l = LoadBytes(bytes, format);
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << bytes;
+    EXPECT_THAT(l.status.message(), HasSubstr("declares 400000000 vertices"));
+  }
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/off_face_count_wraps): two face lines without
+// indices for one face declared made assimp read far past its faces (SEGV), from bytes and from
+// a file whose face lines lie beyond the first 64 KiB.
+TEST(LoadMeshBytesTest, OffFaceLinesAssimpCountsBelowZeroAreRefused) {
+  const std::string faces = "x\nx\n3 0 1 2\n";
+  Loaded l = LoadBytes("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n" + faces, "off");
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr("more OFF face lines without 1 to 9 indices"));
+  const std::filesystem::path path =
+      std::filesystem::path(::testing::TempDir()) / ("off_face_lines_" + std::to_string(getpid()) + ".off");
+  std::string big = "OFF\n20000 1 0\n";
+  for (int v = 0; v < 20000; ++v) big += "0 0 0\n";
+  std::ofstream(path, std::ios::binary) << big << faces;
+  l = LoadFile(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(l.status.message(), HasSubstr(path.string() + ": more OFF face lines"));
+}
+
+// Found by tests/fuzz/mesh_fuzz (corpus/mesh/refused_*): assimp 5.2.5 crashed on a few KiB
+// of MD5 and ASE (reads out of bounds), aborted on an OpenGEX assertion and took gigabytes for
+// DirectX and Collada files. Only kMeshFormats are read, by hint, extension or content.
+TEST(LoadMeshBytesTest, OnlyTheFormatsReadReachAssimp) {
+  SKIP_WITHOUT_ASSIMP_MODELS();
+  const std::string models = testing::AssimpModels();
+  for (const auto& [path, format] : {std::pair<std::string, std::string>{"/MD5/SimpleCube.md5mesh", "md5mesh"},
+                                     {"/X/test.x", "x"},
+                                     {"/Collada/duck.dae", "dae"},
+                                     {"/OpenGEX/Example.ogex", "ogex"}}) {
+    const std::string bytes = ReadBytes(models + path);
+    ASSERT_FALSE(bytes.empty()) << path;
+    Loaded l = LoadBytes(bytes, format);
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
+    EXPECT_EQ(l.status.message(), "mesh bytes (format \"" + format +
+                                      "\"): format not read (formats read: obj, ply, stl, off, nff, "
+                                      "glb, gltf, fbx, 3ds)");
+    l = LoadBytes(bytes, "");  // assimp's guess from the content finds no importer for them
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
+    EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")")) << path;
+    l = LoadFile(models + path);
+    EXPECT_THAT(l.status.message(), HasSubstr(models + path + ": format not read")) << path;
+  }
+  EXPECT_TRUE(LoadBytes(ReadBytes(models + "/3DS/RotatingCube.3DS"), "").status.ok());
 }
 
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
