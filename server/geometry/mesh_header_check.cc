@@ -70,7 +70,7 @@ Status CheckOff(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
   }
   if (r.face_count_wraps) {
     return InvalidArgumentError(name + ": more OFF face lines without 1 to 9 indices than the " +
-                                Integer(r.faces) + " faces declared");
+                                FormatNumber(double(r.faces)) + " faces declared");
   }
   return Status::Ok();
 }
