@@ -123,7 +123,9 @@ bool PlyMagic(std::string_view head) {
 
 // Counts as assimp's PLY reader takes them: an element's count is the digits that start its
 // third word; its properties end at the first of a type assimp does not know. Every element's
-// items cost at least one byte (assimp allocates for each).
+// items cost at least one byte (assimp allocates for each). One vertex element and one face or
+// tristrips element at most: assimp sizes its arrays by the first and writes the items of all
+// into them (a heap overflow valgrind found behind mesh_fuzz: corpus/mesh/ply_two_vertex_elements).
 Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoadLimits& limits,
                 const std::string& name) {
   static const std::map<std::string, double> kSizes = {
@@ -136,6 +138,7 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
   std::string line;
   bool ascii = true;
   double vertices = 0, faces = 0, min_bytes = 0;
+  int vertex_elements = 0, face_elements = 0;
   double count = 0, item_bytes = 0;  // the current element's items and the bytes of one
   bool properties_end = false;       // a property assimp does not know ended its list
   auto close_element = [&] { min_bytes += count * std::max(1.0, item_bytes); };
@@ -150,8 +153,14 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
       count = LeadingNumber(b);
       item_bytes = 0;
       properties_end = false;
-      if (a == "vertex") vertices += count;
-      if (a == "face" || a == "tristrips") faces += count;
+      if (a == "vertex") {
+        vertices += count;
+        ++vertex_elements;
+      }
+      if (a == "face" || a == "tristrips") {
+        faces += count;
+        ++face_elements;
+      }
     } else if (keyword == "property" && !properties_end) {
       // A list costs at least its count; a scalar its size (2 bytes in ASCII: digit, blank).
       const auto size = kSizes.find(a == "list" ? b : a);
@@ -163,6 +172,11 @@ Status CheckPly(std::string_view head, std::uintmax_t total_bytes, const MeshLoa
     }
   }
   close_element();
+  if (vertex_elements > 1 || face_elements > 1) {
+    return InvalidArgumentError(name + ": PLY header with " + std::to_string(vertex_elements) +
+                                " vertex and " + std::to_string(face_elements) +
+                                " face elements (one of each at most)");
+  }
   return CheckCounts(vertices, faces, min_bytes, total_bytes, limits, name);
 }
 

@@ -30,7 +30,8 @@ namespace mpm {
 //   6 bytes a vertex and 4 a face in OFF; per item of each PLY element the sum of its
 //   properties' sizes, 2 bytes a property in ASCII, at least 1); a PLY header that is not text
 //   lines up to an end_header line within `head` (control characters in a line, no such line:
-//   assimp's reader would run past the end of the bytes or loop); an OFF line of 4096 bytes or
+//   assimp's reader would run past the end of the bytes or loop) or with more than one vertex
+//   or face element (assimp writes them all into arrays sized for the first); an OFF line of 4096 bytes or
 //   more, or more face lines without 1 to 9 indices than faces declared (assimp's reader would
 //   overflow its line buffer, or count its faces below zero and read far past them).
 // - kResourceExhausted: more vertices than limits.max_vertices or more faces than

@@ -87,6 +87,19 @@ TEST(CheckDeclaredCountsTest, OffBodiesAssimpMisreadsAreInvalid) {
   EXPECT_FALSE(CheckNeedsWholeFile("ply\n", "ply"));
 }
 
+// Found by valgrind over mesh_fuzz's corpus (corpus/mesh/ply_two_vertex_elements): assimp
+// sizes its vertex array by the first vertex element and writes the second's into it.
+TEST(CheckDeclaredCountsTest, PlyWithTwoVertexOrFaceElementsIsInvalid) {
+  const std::string two = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                          "element vertex 2\nproperty float x\nend_header\n0\n0\n0\n";
+  Status s = CheckDeclaredCounts(two, two.size(), {}, "ply", "t.ply");
+  EXPECT_EQ(s.message(), "t.ply: PLY header with 2 vertex and 0 face elements (one of each at most)");
+  const std::string strips = "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int i\n"
+                             "element tristrips 1\nproperty list uchar int i\nend_header\n1 0\n1 0\n";
+  s = CheckDeclaredCounts(strips, strips.size(), {}, "ply", "s.ply");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+}
+
 TEST(CheckDeclaredCountsTest, PlyHeadersMustBeTextLinesUpToEndHeader) {
   const std::string open = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
   Status s = CheckDeclaredCounts(open, open.size(), {}, "ply", "open.ply");
