@@ -28,7 +28,7 @@ corpus=$build/corpus
 rm -rf "$corpus/seeds"
 "$build/tests/fuzz/fuzz_corpus" "$corpus/seeds" scenes /usr/share/assimp/models
 mkdir -p "$build/artifacts" "$build/logs"
-export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp
+export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1
 
 # Runs one target; its log (libFuzzer's output and, last, the wall seconds) in logs/.
