@@ -1,12 +1,12 @@
-// Loading triangle meshes from files or bytes (OBJ, PLY, STL, OFF, NFF, glTF / GLB, FBX, 3DS:
+// Loading triangle meshes from files or bytes (OBJ, PLY, STL, OFF, NFF, glTF / GLB, FBX:
 // kMeshFormats) into our own TriMesh. assimp stays inside mesh_loader.cc.
 //
 // Formats: only those of kMeshFormats, the ones documented, tested and fuzzed without a
 // finding behind our checks (tests/fuzz/mesh_fuzz, README "Fuzzing"). assimp 5.2.5's other
 // importers are removed from every load, so that neither a file extension, a format hint nor
 // assimp's guess from the content reaches them: fuzzing crashed several within minutes (MD5
-// and ASE read out of bounds, OpenGEX aborts on an assertion, DirectX and Collada files of a
-// few KiB take gigabytes).
+// and ASE read out of bounds, OpenGEX aborts on an assertion, DirectX, Collada and 3DS files
+// of a few KiB take gigabytes).
 //
 // What a load gives:
 // - Every mesh of the scene, with its node transforms applied, merged into one TriMesh in the
@@ -43,8 +43,8 @@
 namespace mpm {
 
 // The formats read, by file extension or format hint (lower case, no dot).
-inline constexpr std::array<std::string_view, 9> kMeshFormats = {"obj", "ply", "stl", "off", "nff",
-                                                                 "glb", "gltf", "fbx", "3ds"};
+inline constexpr std::array<std::string_view, 8> kMeshFormats = {"obj", "ply", "stl", "off",
+                                                                 "nff", "glb", "gltf", "fbx"};
 
 struct MeshLoadLimits {
   std::size_t max_vertices = 5'000'000;    // as imported (OBJ: `v` statements)

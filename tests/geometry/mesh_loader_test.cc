@@ -503,28 +503,29 @@ TEST(LoadMeshBytesTest, OffFaceLinesAssimpCountsBelowZeroAreRefused) {
 
 // Found by tests/fuzz/mesh_fuzz (corpus/mesh/refused_*): assimp 5.2.5 crashed on a few KiB
 // of MD5 and ASE (reads out of bounds), aborted on an OpenGEX assertion and took gigabytes for
-// DirectX and Collada files. Only kMeshFormats are read, by hint, extension or content.
+// DirectX, Collada and 3DS files. Only kMeshFormats are read, by hint, extension or content.
 TEST(LoadMeshBytesTest, OnlyTheFormatsReadReachAssimp) {
   SKIP_WITHOUT_ASSIMP_MODELS();
   const std::string models = testing::AssimpModels();
   for (const auto& [path, format] : {std::pair<std::string, std::string>{"/MD5/SimpleCube.md5mesh", "md5mesh"},
                                      {"/X/test.x", "x"},
                                      {"/Collada/duck.dae", "dae"},
-                                     {"/OpenGEX/Example.ogex", "ogex"}}) {
+                                     {"/OpenGEX/Example.ogex", "ogex"},
+                                     {"/3DS/RotatingCube.3DS", "3ds"}}) {
     const std::string bytes = ReadBytes(models + path);
     ASSERT_FALSE(bytes.empty()) << path;
     Loaded l = LoadBytes(bytes, format);
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
     EXPECT_EQ(l.status.message(), "mesh bytes (format \"" + format +
                                       "\"): format not read (formats read: obj, ply, stl, off, nff, "
-                                      "glb, gltf, fbx, 3ds)");
+                                      "glb, gltf, fbx)");
     l = LoadBytes(bytes, "");  // assimp's guess from the content finds no importer for them
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
     EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")")) << path;
     l = LoadFile(models + path);
     EXPECT_THAT(l.status.message(), HasSubstr(models + path + ": format not read")) << path;
   }
-  EXPECT_TRUE(LoadBytes(ReadBytes(models + "/3DS/RotatingCube.3DS"), "").status.ok());
+  EXPECT_TRUE(LoadBytes(ReadBytes(models + "/PLY/cube.ply"), "").status.ok());  // guessed
 }
 
 TEST(LoadMeshBytesTest, ObjKeepsUnusedVerticesInOrder) {
