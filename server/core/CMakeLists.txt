@@ -1,6 +1,7 @@
 # mpm_core: the physics. Links Eigen, OpenMP and mpm_base only (no protobuf, gRPC or assimp).
 add_library(mpm_core
   diagnostics.cc
+  distance_grid.cc
   grid_update.cc
   layer_queue.cc
   material.cc
