@@ -1,5 +1,8 @@
 # mpm_core: the physics. Links Eigen, OpenMP and mpm_base only (no protobuf, gRPC or assimp).
 add_library(mpm_core
+  collider.cc
+  collider_contact.cc
+  contact.cc
   diagnostics.cc
   distance_grid.cc
   grid_update.cc
@@ -16,4 +19,4 @@ target_link_libraries(mpm_core PUBLIC mpm_base Eigen3::Eigen OpenMP::OpenMP_CXX 
 target_compile_definitions(mpm_core PUBLIC $<$<BOOL:${MPM_DOUBLE}>:MPM_DOUBLE>)
 # The AVX-512 clones (hot_kernel.h) pass 64-byte rows (node_lanes.h) between inlined helpers;
 # GCC's note that such returns change the ABI without AVX-512 does not apply to inlined code.
-set_source_files_properties(transfer.cc grid_update.cc sparse_grid.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+set_source_files_properties(transfer.cc grid_update.cc sparse_grid.cc collider_contact.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/collider_contact.h"
 #include "core/hot_kernel.h"
 #include "core/node_lanes.h"
 
@@ -43,7 +44,7 @@ NodeRowBits FrictionlessWallLanes(WallBehavior behavior, int axis, int k0, int k
 }  // namespace
 
 MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& block,
-                                    GridNode* nodes) {
+                                    GridNode* nodes, const ColliderPoses* colliders) {
   const Vec3 g = dt * model.gravity;
   const NodeRow dv_gravity{g(0), g(1), g(2), 0, g(0), g(1), g(2), 0,
                            g(0), g(1), g(2), 0, g(0), g(1), g(2), 0};
@@ -64,6 +65,9 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
                             (reinterpret_cast<NodeRowBits>(row) & ~kXyz);
     StoreRow(p, reinterpret_cast<NodeRow>(out));
   }
+
+  if (colliders && !colliders->empty())
+    CollideBlock(model.colliders, colliders->grid, model.dx, block, nodes);
 
   // Walls: the slab of nodes within `bound` of each face, faces in the order x-, x+, y-,
   // y+, z-, z+, so a corner node gets its walls in the documented order.
@@ -100,11 +104,11 @@ MPM_HOT_KERNEL void UpdateGridBlock(const Model& model, Real dt, const Vec3i& bl
     }
 }
 
-void UpdateGrid(const Model& model, Real dt, SparseGrid* grid) {
+void UpdateGrid(const Model& model, Real dt, SparseGrid* grid, const ColliderPoses* colliders) {
   const int num_blocks = grid->num_blocks();
 #pragma omp parallel for schedule(static)
   for (int slot = 0; slot < num_blocks; ++slot)
-    UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot));
+    UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot), colliders);
 }
 
 }  // namespace mpm

@@ -7,23 +7,13 @@
 #include <array>
 #include <vector>
 
+#include "core/collider.h"
+#include "core/contact.h"
 #include "core/material.h"
 #include "core/scene_defaults.h"
 #include "core/types.h"
 
 namespace mpm {
-
-// How a wall treats grid velocity at its nodes (seed section 2.2 (2) is kSeparate).
-enum class WallBehavior : std::uint8_t {
-  kSticky = 0,    // v = 0.
-  kSlip = 1,      // normal component removed, tangential kept (less friction).
-  kSeparate = 2,  // only the component into the wall is removed: v - n min(n.v, 0).
-};
-
-struct Wall {
-  WallBehavior behavior = WallBehavior::kSeparate;
-  Real friction = 0;  // Coulomb coefficient mu >= 0 on the tangential velocity.
-};
 
 // Faces in the order x-, x+, y-, y+, z-, z+.
 enum Face { kXMin = 0, kXMax, kYMin, kYMax, kZMin, kZMax };
@@ -53,6 +43,7 @@ struct Model {
   TimeStepPolicy time_step;
   double frame_dt = defaults::kFrameDuration;     // s, duration of one frame (seed: 1/120)
   std::vector<Material> materials{SeedFluid(), SeedElastic(), SeedSnow()};
+  std::vector<Collider> colliders;  // in scene order; none by default
   // A particle moving more than this many cells in one substep is a blow-up.
   Real runaway_cells = 2;
 

@@ -38,18 +38,20 @@ Status Step(const Model& model, double dt, State* state, Workspace* ws) {
   ws->grid.Configure(model.resolution);
   ws->grid.Rebuild(state->particles.x, model.dx);
   const auto t1 = Clock::now();
+  PosesAt(model.colliders, state->time, dt, &ws->colliders);
+  const ColliderPoses* colliders = ws->colliders.empty() ? nullptr : &ws->colliders;
   GridToParticleResult g2p;
   const ParticleFault p2g_fault =
       ws->fuse_transfers
-          ? ParticleToGridToParticle(model, rdt, &state->particles, &ws->grid, &g2p)
-          : ParticleToGrid(model, rdt, &state->particles, &ws->grid);
+          ? ParticleToGridToParticle(model, rdt, &state->particles, &ws->grid, &g2p, colliders)
+          : ParticleToGrid(model, rdt, &state->particles, &ws->grid, false);
   const auto t2 = Clock::now();
   if (p2g_fault.any()) return BlowUp(model, *state, p2g_fault);
   auto t3 = t2, t4 = t2;  // fused: all of it timed as P2G
   if (!ws->fuse_transfers) {
-    UpdateGrid(model, rdt, &ws->grid);
+    UpdateGrid(model, rdt, &ws->grid, colliders);
     t3 = Clock::now();
-    g2p = GridToParticle(model, rdt, ws->grid, &state->particles);
+    g2p = GridToParticle(model, rdt, ws->grid, &state->particles, colliders);
     t4 = Clock::now();
   }
   if (g2p.fault.any()) return BlowUp(model, *state, g2p.fault);

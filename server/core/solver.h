@@ -10,6 +10,7 @@
 
 #include "base/cancel.h"
 #include "base/status.h"
+#include "core/collider.h"
 #include "core/model.h"
 #include "core/sparse_grid.h"
 #include "core/state.h"
@@ -33,6 +34,7 @@ struct Workspace {
   // so that each one's time can be measured apart.
   bool fuse_transfers = true;
   Real max_speed = 0;  // m/s after the last substep's G2P
+  ColliderPoses colliders;  // the colliders' poses of the current substep
   StageTimes times;
 
   // Bytes its buffers have allocated (the grid, the sort scratch).

@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "core/bspline_weights.h"
+#include "core/collider_contact.h"
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/snow.h"
@@ -177,7 +178,8 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
 // G2P for the particles of one block; folds their speed and faults into `result`.
 MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::ParticleBlock& pb,
                                 const std::vector<std::uint32_t>& order, const SparseGrid& grid,
-                                Particles& ps, GridToParticleResult* result) {
+                                Particles& ps, const ColliderPoses* colliders,
+                                GridToParticleResult* result) {
   const Real dx = model.dx;
   const Real inv_dx = 1 / dx;
   const Real runaway_speed = model.runaway_cells * dx / dt;
@@ -234,7 +236,9 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     const Mat3 c = (4 * inv_dx) * b;  // (4 / dx^2) sum w v (x_i - x_p)^T
     ps.v[p] = vp;
     ps.c[p] = c;
-    ps.x[p] = (ps.x[p] + dt * vp).cwiseMax(lo).cwiseMin(hi);
+    Vec3 x = ps.x[p] + dt * vp;
+    if (colliders) ProjectOutOfColliders(model.colliders, colliders->end, &x, &ps.v[p]);
+    ps.x[p] = x.cwiseMax(lo).cwiseMin(hi);
     if (model.materials[ps.material[p]].type == MaterialType::kFluid)
       ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
 
@@ -252,7 +256,9 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
 // P2G (and the grid update with `update_grid`); with `g2p`, also G2P (which needs the grid
 // update): each odd layer's right after its P2G and update, the even layers' last.
 ParticleFault Transfers(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
-                        bool update_grid, GridToParticleResult* g2p) {
+                        bool update_grid, GridToParticleResult* g2p,
+                        const ColliderPoses* colliders) {
+  if (colliders && colliders->empty()) colliders = nullptr;
   const auto& blocks = grid->particle_blocks();
   const auto& order = grid->order();
   Particles& ps = *particles;
@@ -282,7 +288,7 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
     GridToParticleResult local_g2p;
     auto gather_layer = [&](int x) {
       for (const std::uint32_t b : grid->layer_pblocks(x))
-        GatherBlock(model, dt, blocks[b], order, *grid, ps, &local_g2p);
+        GatherBlock(model, dt, blocks[b], order, *grid, ps, colliders, &local_g2p);
     };
     const int thread = omp_get_thread_num();
 #pragma omp single
@@ -300,7 +306,8 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
         if (update_grid)
           for (int gx = std::max(x, 0); gx <= std::min(x + 1, layers - 1); ++gx)
             for (const std::uint32_t slot : grid->layer_slots(gx))
-              UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot));
+              UpdateGridBlock(model, dt, grid->block_coord(slot), grid->block_nodes(slot),
+                              colliders);
         // Grid layers x and x + 1 are all this layer's G2P reads, and its particles are in
         // cache too.
         if (g2p && x >= 0) gather_layer(x);
@@ -321,18 +328,20 @@ ParticleFault Transfers(const Model& model, Real dt, Particles* particles, Spars
 }  // namespace
 
 ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
-                             bool update_grid) {
-  return Transfers(model, dt, particles, grid, update_grid, nullptr);
+                             bool update_grid, const ColliderPoses* colliders) {
+  return Transfers(model, dt, particles, grid, update_grid, nullptr, colliders);
 }
 
 ParticleFault ParticleToGridToParticle(const Model& model, Real dt, Particles* particles,
-                                       SparseGrid* grid, GridToParticleResult* g2p) {
+                                       SparseGrid* grid, GridToParticleResult* g2p,
+                                       const ColliderPoses* colliders) {
   *g2p = GridToParticleResult{};
-  return Transfers(model, dt, particles, grid, true, g2p);
+  return Transfers(model, dt, particles, grid, true, g2p, colliders);
 }
 
 GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
-                                    Particles* particles) {
+                                    Particles* particles, const ColliderPoses* colliders) {
+  if (colliders && colliders->empty()) colliders = nullptr;
   const auto& blocks = grid.particle_blocks();
   const auto& order = grid.order();
   Particles& ps = *particles;
@@ -344,7 +353,7 @@ GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGri
     GridToParticleResult local_result;
 #pragma omp for schedule(dynamic, kBlocksPerChunk)
     for (int bi = 0; bi < count; ++bi) {
-      GatherBlock(model, dt, blocks[bi], order, grid, ps, &local_result);
+      GatherBlock(model, dt, blocks[bi], order, grid, ps, colliders, &local_result);
     }
 #pragma omp critical(mpm_g2p_result)
     result.Merge(local_result);

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "core/collider.h"
 #include "core/model.h"
 #include "core/particles.h"
 #include "core/sparse_grid.h"
@@ -35,9 +36,9 @@ struct ParticleFault {
 // (seed 2.1, eq. 3-4). `grid` must have been rebuilt on the particles' current positions.
 // With `update_grid`, each block layer then gets the grid update (grid_update.h) as soon as
 // all its sources are in, while it is in cache, so the nodes hold velocities as after
-// UpdateGrid.
+// UpdateGrid(model, dt, grid, colliders).
 ParticleFault ParticleToGrid(const Model& model, Real dt, Particles* particles, SparseGrid* grid,
-                             bool update_grid = false);
+                             bool update_grid = false, const ColliderPoses* colliders = nullptr);
 
 struct GridToParticleResult {
   Real max_speed = 0;  // m/s, largest |v_p| after the update
@@ -50,15 +51,19 @@ struct GridToParticleResult {
 
 // G2P (seed 2.3): v_p = sum w_ip v_i, C_p = (4 / dx^2) sum w_ip v_i (x_i - x_p)^T,
 // x_p += dt v_p, and for fluid J_p <- (1 + dt tr C_p) J_p (seed 2.1 (1)). Positions are kept
-// at least one cell inside the domain so every stencil stays on the grid.
+// at least one cell inside the domain so every stencil stays on the grid. With `colliders`, a
+// particle that ends inside one is first moved back onto its surface (ProjectOutOfColliders,
+// at colliders->end).
 GridToParticleResult GridToParticle(const Model& model, Real dt, const SparseGrid& grid,
-                                    Particles* particles);
+                                    Particles* particles,
+                                    const ColliderPoses* colliders = nullptr);
 
 // ParticleToGrid with the grid update, then GridToParticle, in one parallel region: each odd
 // block layer's G2P runs right after its P2G and the update of the grid layers it reads, while
 // its particles and those nodes are in cache; the even layers' G2P runs last. Results equal
 // the two calls'. Returns P2G's fault; *g2p gets G2P's result.
 ParticleFault ParticleToGridToParticle(const Model& model, Real dt, Particles* particles,
-                                       SparseGrid* grid, GridToParticleResult* g2p);
+                                       SparseGrid* grid, GridToParticleResult* g2p,
+                                       const ColliderPoses* colliders = nullptr);
 
 }  // namespace mpm

@@ -1,0 +1,52 @@
+#include "core/collider_contact.h"
+
+namespace mpm {
+
+void CollideBlock(const std::vector<Collider>& colliders, const std::vector<ColliderPose>& poses,
+                  Real dx, const Vec3i& block, GridNode* nodes) {
+  const Vec3 lo = (block * kBlockWidth).cast<Real>() * dx;
+  const Eigen::AlignedBox<Real, 3> box(lo, lo + Vec3::Constant(Real(kBlockWidth - 1) * dx));
+  for (std::size_t c = 0; c < colliders.size(); ++c) {
+    const ColliderPose& pose = poses[c];
+    if (!pose.bounds.intersects(box)) continue;
+    const Collider& collider = colliders[c];
+    const bool sticky = collider.contact.behavior == WallBehavior::kSticky;
+    for (int i = 0; i < kBlockWidth; ++i)
+      for (int j = 0; j < kBlockWidth; ++j)
+        for (int k = 0; k < kBlockWidth; ++k) {
+          GridNode& node = nodes[NodeInBlock(i, j, k)];
+          if (!(node.m > 0)) continue;
+          const Vec3 x = lo + Vec3(Real(i), Real(j), Real(k)) * dx;
+          Vec3 n;
+          const Real phi = ColliderDistance(collider, pose, x, &n);
+          if (!(phi < 0 || (sticky && phi <= 0))) continue;
+          const Vec3 vc = pose.VelocityAt(x);
+          Vec3 v_rel = Eigen::Map<Vec3>(node.v) - vc;
+          ApplyContact(collider.contact, n, &v_rel);
+          Eigen::Map<Vec3>(node.v) = v_rel + vc;
+        }
+  }
+}
+
+void ProjectOutOfColliders(const std::vector<Collider>& colliders,
+                           const std::vector<ColliderPose>& poses, Vec3* x, Vec3* v) {
+  for (std::size_t c = 0; c < colliders.size(); ++c) {
+    const ColliderPose& pose = poses[c];
+    if (!pose.bounds.contains(*x)) continue;
+    Vec3 n;
+    const Real phi = ColliderDistance(colliders[c], pose, *x, &n);
+    if (!(phi < 0)) continue;
+    *x -= phi * n;  // onto the surface (a zero n, deep inside a mesh, leaves x)
+    const Vec3 vc = pose.VelocityAt(*x);
+    Vec3 v_rel = *v - vc;
+    if (colliders[c].contact.behavior == WallBehavior::kSticky || n.isZero()) {
+      v_rel.setZero();
+    } else {
+      const Real vn = n.dot(v_rel);
+      if (vn < 0) v_rel -= vn * n;
+    }
+    *v = v_rel + vc;
+  }
+}
+
+}  // namespace mpm
