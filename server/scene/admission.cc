@@ -11,6 +11,7 @@
 #include "core/sparse_grid.h"
 #include "geometry/sampling.h"
 #include "scene/object_geometry.h"
+#include "scene/scene_colliders.h"
 #include "surface/density_field.h"
 
 namespace mpm {
@@ -161,11 +162,18 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
 }
 
 Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
-                  const SceneLimits& limits, SceneEstimate* estimate) {
+                  const SceneLimits& limits, SceneEstimate* estimate,
+                  const std::vector<TriMesh>* collider_meshes) {
   SceneEstimate local;
   SceneEstimate& e = estimate != nullptr ? *estimate : local;
   if (Status s = EstimateScene(scene, meshes, &e); !s.ok()) return s;
   const SceneGrid grid = SceneGridOf(scene.domain());
+  if (collider_meshes != nullptr)
+    for (const TriMesh& mesh : *collider_meshes)
+      if (!mesh.triangles.empty()) {
+        const MeshCheck check = CheckMesh(mesh);
+        e.collider_bytes += EstimateColliderFieldBytes(check.bounds, check.area, grid.dx);
+      }
   const Eigen::AlignedBox3d domain(Vec3d::Zero(), grid.extent());
   Problems invalid, over_limit;
   std::uint64_t running = 0;
@@ -202,7 +210,8 @@ Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
                      "about " + FormatNumber(double(e.bytes())) + " bytes of memory (estimate: engine " +
                          FormatNumber(double(e.engine_bytes)) + ", grid " + FormatNumber(double(e.grid_bytes)) +
                          ", frame " + FormatNumber(double(e.frame_bytes)) + ", mesher " +
-                         FormatNumber(double(e.mesher_bytes)) + ") above the limit " +
+                         FormatNumber(double(e.mesher_bytes)) + ", colliders " +
+                         FormatNumber(double(e.collider_bytes)) + ") above the limit " +
                          FormatNumber(double(limits.max_session_memory)));
   if (!invalid.empty()) {
     for (const std::string& line : over_limit.lines()) invalid.Add(line);

@@ -20,7 +20,8 @@
 // - grid: per block, its nodes and bookkeeping; per domain block, one table entry;
 // - frame: one frame of float32 positions and the scene's attributes (the frame store's copy);
 // - mesher: when meshing, the density field's blocks and scatter buffers over the particles'
-//   bounds (surface/density_field.h).
+//   bounds (surface/density_field.h);
+// - colliders: the signed distance fields of mesh colliders (scene_colliders.h).
 #pragma once
 
 #include <cstdint>
@@ -48,7 +49,10 @@ struct SceneEstimate {
   std::uint64_t particles = 0;          // sum over objects
   std::uint64_t blocks = 0;             // sum over objects, at most the domain's blocks
   std::uint64_t engine_bytes = 0, grid_bytes = 0, frame_bytes = 0, mesher_bytes = 0;
-  std::uint64_t bytes() const { return engine_bytes + grid_bytes + frame_bytes + mesher_bytes; }
+  std::uint64_t collider_bytes = 0;
+  std::uint64_t bytes() const {
+    return engine_bytes + grid_bytes + frame_bytes + mesher_bytes + collider_bytes;
+  }
 };
 
 // Estimates the cost of `scene` (already valid: ValidateScene). meshes[i] is object i's mesh
@@ -65,7 +69,10 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
 //   spacing s m has N cells, above the limit M" (kMaxLatticeCells), "scene: about N bytes of
 //   memory (estimate: ...) above the limit M" (max_session_memory).
 // The code is INVALID_ARGUMENT if any line is, else RESOURCE_EXHAUSTED. `estimate` may be null.
+// collider_meshes[i], when given, is collider i's placed mesh (empty for other shapes): its
+// field's bytes count as collider_bytes.
 Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
-                  const SceneLimits& limits, SceneEstimate* estimate);
+                  const SceneLimits& limits, SceneEstimate* estimate,
+                  const std::vector<TriMesh>* collider_meshes = nullptr);
 
 }  // namespace mpm

@@ -11,13 +11,6 @@ namespace {
 
 Vec3d ToVec(const v1::Vec3& v) { return Vec3d(v.x(), v.y(), v.z()); }
 
-Eigen::Matrix3d Rotation(const v1::Transform& t) {
-  const Vec3d rad = ToVec(t.rotation_deg()) * (M_PI / 180);
-  return (Eigen::AngleAxisd(rad.z(), Vec3d::UnitZ()) * Eigen::AngleAxisd(rad.y(), Vec3d::UnitY()) *
-          Eigen::AngleAxisd(rad.x(), Vec3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // Diagonal of F for a rotated bounding box of `extent` (see ToPlacement).
 Vec3d FitFactors(const v1::Fit& fit, const Vec3d& extent) {
   const Vec3d size = fit.has_size() ? Vec3d::Constant(fit.size()) : ToVec(fit.size_xyz());
@@ -37,8 +30,22 @@ Vec3d FitFactors(const v1::Fit& fit, const Vec3d& extent) {
 
 }  // namespace
 
+Eigen::Matrix3d EulerRotation(const v1::Vec3& degrees) {
+  const Vec3d rad = ToVec(degrees) * (M_PI / 180);
+  return (Eigen::AngleAxisd(rad.z(), Vec3d::UnitZ()) * Eigen::AngleAxisd(rad.y(), Vec3d::UnitY()) *
+          Eigen::AngleAxisd(rad.x(), Vec3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Vec3d TransformScale(const v1::Transform& t) {
+  Vec3d scale = Vec3d::Constant(defaults::kScale);
+  if (t.has_scale()) scale.setConstant(t.scale());
+  if (t.has_scale_xyz()) scale = ToVec(t.scale_xyz());
+  return scale;
+}
+
 Placement ToPlacement(const v1::Transform& t, std::span<const Vec3d> shape_points) {
-  const Eigen::Matrix3d r = Rotation(t);
+  const Eigen::Matrix3d r = EulerRotation(t.rotation_deg());
   if (t.has_fit()) {
     Eigen::AlignedBox3d rotated;
     for (const Vec3d& p : shape_points) rotated.extend(r * p);
@@ -48,10 +55,7 @@ Placement ToPlacement(const v1::Transform& t, std::span<const Vec3d> shape_point
     return Placement{factor.asDiagonal() * r,
                      ToVec(t.translation()) - factor.cwiseProduct(centre)};
   }
-  Vec3d scale = Vec3d::Constant(defaults::kScale);
-  if (t.has_scale()) scale.setConstant(t.scale());
-  if (t.has_scale_xyz()) scale = ToVec(t.scale_xyz());
-  return Placement{r * scale.asDiagonal(), ToVec(t.translation())};
+  return Placement{r * TransformScale(t).asDiagonal(), ToVec(t.translation())};
 }
 
 Eigen::AlignedBox3d TransformedBounds(const v1::Transform& t, std::span<const Vec3d> shape_points) {

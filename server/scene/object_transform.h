@@ -21,6 +21,12 @@ struct Placement {
   Vec3d Apply(const Vec3d& x) const { return linear * x + translation; }
 };
 
+// R = Rz Ry Rx for rotations of degrees.x about x, then degrees.y about y, then degrees.z
+// about z (Transform.rotation_deg, ColliderKey.rotation_deg).
+Eigen::Matrix3d EulerRotation(const v1::Vec3& degrees);
+// The scale factors of `t` without fit: scale, or scale_xyz, or 1.
+Vec3d TransformScale(const v1::Transform& t);
+
 // The map of `t` (validated: scene_validation.h). R = Rz Ry Rx from rotation_deg (applied x,
 // then y, then z).
 // - Without fit: linear = R diag(scale), translation = t.translation; `shape_points` unused.

@@ -14,6 +14,7 @@
 #include "geometry/sampling.h"
 #include "scene/admission.h"
 #include "scene/object_geometry.h"
+#include "scene/scene_colliders.h"
 #include "scene/scene_validation.h"
 
 namespace mpm {
@@ -82,19 +83,18 @@ std::string ReplaceAll(std::string text, const std::string& from, const std::str
   return text;
 }
 
-// Loads object `o`'s mesh (unplaced) into *mesh; nothing for primitives. With
-// options.name_meshes_as_given, messages, warnings and *source name the path as the scene
-// gave it (never a daemon's folder).
-Status LoadObjectMesh(const v1::Object& o, const std::string& field,
-                      const SceneBuildOptions& options, TriMesh* mesh, std::string* source,
-                      std::vector<std::string>* warnings) {
-  if (o.shape_case() != v1::Object::kMesh) return Status::Ok();
+// Loads the mesh of an object or collider (unplaced) into *mesh; `field` names its owner
+// (objects[i], colliders[i]). With options.name_meshes_as_given, messages, warnings and
+// *source name the path as the scene gave it (never a daemon's folder).
+Status LoadMeshShape(const v1::MeshShape& shape, const std::string& field,
+                     const SceneBuildOptions& options, TriMesh* mesh, std::string* source,
+                     std::vector<std::string>* warnings) {
   std::vector<std::string> mesh_warnings;
   MeshLoadLimits limits;
   limits.max_triangles = options.limits.max_mesh_triangles;
   Status st;
-  if (!o.mesh().path().empty()) {
-    const std::string& given = o.mesh().path();
+  if (!shape.path().empty()) {
+    const std::string& given = shape.path();
     if (st = ResolveMeshPath(given, options.scene_dir, options.mesh_path, source); !st.ok()) {
       if (options.name_meshes_as_given)
         return {st.code(), field + ".mesh.path: \"" + CapEcho(given) + "\" not found in the mesh folders"};
@@ -107,8 +107,8 @@ Status LoadObjectMesh(const v1::Object& o, const std::string& field,
       *source = given;
     }
   } else {
-    *source = "embedded " + o.mesh().format() + " data";
-    st = LoadMeshBytes(o.mesh().data(), o.mesh().format(), limits, mesh, &mesh_warnings);
+    *source = "embedded " + shape.format() + " data";
+    st = LoadMeshBytes(shape.data(), shape.format(), limits, mesh, &mesh_warnings);
   }
   if (!st.ok()) return {st.code(), field + ".mesh: " + st.message()};
   for (const auto& w : mesh_warnings) warnings->push_back(field + ".mesh: " + w);
@@ -116,7 +116,7 @@ Status LoadObjectMesh(const v1::Object& o, const std::string& field,
 }
 
 // Particle positions of one object in world coordinates; `volume` is each particle's V0.
-// `mesh` is the object's loaded mesh from `source` (LoadObjectMesh), placed here.
+// `mesh` is the object's loaded mesh from `source` (LoadMeshShape), placed here.
 Status SampleObject(const v1::Object& o, const std::string& field, const SceneBuildOptions& options,
                     double dx, std::uint64_t seed, TriMesh mesh, const std::string& source,
                     std::vector<Vec3d>* points,
@@ -176,6 +176,30 @@ Status SampleObject(const v1::Object& o, const std::string& field, const SceneBu
   if (points->empty())
     return InvalidArgumentError(field + ": no particles: the shape is thinner than the spacing " +
                                 FormatNumber(spacing) + " m");
+  return Status::Ok();
+}
+
+// Leaves out the points of one object (`field`) that lie inside a collider at time 0, with a
+// warning naming the collider and the count; INVALID_ARGUMENT when none is left.
+Status DropInsideColliders(const std::vector<Collider>& colliders,
+                           const std::vector<std::string>& names, const std::string& field,
+                           std::vector<Vec3d>* points, std::vector<std::string>* warnings) {
+  for (std::size_t c = 0; c < colliders.size(); ++c) {
+    const ColliderPose pose = PoseAt(colliders[c], 0);
+    const std::size_t before = points->size();
+    std::erase_if(*points, [&](const Vec3d& x) {
+      Vec3 n;
+      return ColliderDistance(colliders[c], pose, x.cast<Real>(), &n) < 0;
+    });
+    const std::size_t dropped = before - points->size();
+    if (dropped == 0) continue;
+    if (points->empty())
+      return InvalidArgumentError(field + ": every particle lies inside collider \"" + names[c] +
+                                  "\" at time 0");
+    warnings->push_back(field + ": " + std::to_string(dropped) + " of " + std::to_string(before) +
+                        " particles lie inside collider \"" + names[c] +
+                        "\" at time 0 and were left out");
+  }
   return Status::Ok();
 }
 
@@ -255,6 +279,14 @@ Status SceneBuilder::Plan() {
     plan_.object_names.push_back(o.name());
     plan_.object_materials.push_back(o.material());
   }
+
+  // Colliders: analytic ones whole; mesh ones get their mesh in Admit, their field in Sample.
+  for (const v1::Collider& c : scene_.colliders()) {
+    m.colliders.push_back(c.has_mesh() ? Collider{} : ToCollider(c, nullptr));
+    m.colliders.back().shape = c.has_mesh() ? ColliderShape::kMesh : m.colliders.back().shape;
+    plan_.collider_names.push_back(c.name());
+    plan_.collider_output.push_back(!c.has_output_mesh() || c.output_mesh());
+  }
   step_ = Step::kPlanned;
   return Status::Ok();
 }
@@ -265,14 +297,33 @@ Status SceneBuilder::Admit(std::vector<std::string>* warnings) {
   meshes_.assign(scene_.objects_size(), TriMesh{});
   sources_.assign(scene_.objects_size(), std::string{});
   for (int i = 0; i < scene_.objects_size(); ++i)
-    if (Status s = LoadObjectMesh(scene_.objects(i), "objects[" + std::to_string(i) + "]", options_,
-                                  &meshes_[i], &sources_[i], warnings);
-        !s.ok())
+    if (const v1::Object& o = scene_.objects(i); o.has_mesh())
+      if (Status s = LoadMeshShape(o.mesh(), "objects[" + std::to_string(i) + "]", options_,
+                                   &meshes_[i], &sources_[i], warnings);
+          !s.ok())
+        return s;
+  // Mesh colliders: loaded and placed; their fields are built by Sample.
+  collider_meshes_.assign(scene_.colliders_size(), TriMesh{});
+  for (int i = 0; i < scene_.colliders_size(); ++i) {
+    const v1::Collider& c = scene_.colliders(i);
+    if (!c.has_mesh()) continue;
+    const std::string field = "colliders[" + std::to_string(i) + "]";
+    TriMesh mesh;
+    std::string source;
+    if (Status s = LoadMeshShape(c.mesh(), field, options_, &mesh, &source, warnings); !s.ok())
       return s;
-  if (Status s = AdmitScene(scene_, meshes_, options_.limits, nullptr); !s.ok()) return s;
+    if (CheckMesh(mesh).triangles == 0)
+      return InvalidArgumentError(field + ".mesh: " + source + " has no triangles");
+    collider_meshes_[i] = PlaceColliderMesh(c, std::move(mesh));
+    plan_.model.colliders[i] = ToCollider(c, &collider_meshes_[i]);
+  }
+  if (Status s = AdmitScene(scene_, meshes_, options_.limits, nullptr, &collider_meshes_); !s.ok())
+    return s;
   // The loaded meshes are all Sample needs: embedded bytes are freed now.
   for (v1::Object& o : *scene_.mutable_objects())
     if (o.has_mesh()) o.mutable_mesh()->clear_data();
+  for (v1::Collider& c : *scene_.mutable_colliders())
+    if (c.has_mesh()) c.mutable_mesh()->clear_data();
   step_ = Step::kAdmitted;
   return Status::Ok();
 }
@@ -286,6 +337,13 @@ Status SceneBuilder::Sample(SceneSetup* setup, std::vector<std::string>* warning
   Model& m = setup->model;
   const double dx = m.dx;
 
+  for (std::size_t i = 0; i < collider_meshes_.size(); ++i) {
+    if (collider_meshes_[i].triangles.empty()) continue;
+    if (Status s = BuildColliderField(collider_meshes_[i], dx, options_.cancelled, &m.colliders[i]);
+        !s.ok())
+      return {s.code(), "colliders[" + std::to_string(i) + "].mesh: " + s.message()};
+  }
+
   std::size_t total = 0;
   for (int i = 0; i < scene_.objects_size(); ++i) {
     const v1::Object& o = scene_.objects(i);
@@ -294,6 +352,9 @@ Status SceneBuilder::Sample(SceneSetup* setup, std::vector<std::string>* warning
     std::vector<Vec3d> points;
     if (Status s = SampleObject(o, field, options_, dx, ObjectSeed(scene_.seed(), i),
                                 std::move(meshes_[i]), sources_[i], &points, &volume, warnings);
+        !s.ok())
+      return s;
+    if (Status s = DropInsideColliders(m.colliders, setup->collider_names, field, &points, warnings);
         !s.ok())
       return s;
     total += points.size();

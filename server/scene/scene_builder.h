@@ -62,6 +62,7 @@ class SceneBuilder {
   std::vector<TriMesh> meshes_;      // per object, as loaded (empty for primitives)
   std::vector<std::string> sources_; // per object, the mesh's name in messages
   std::vector<double> densities_;    // per object, kg/m^3
+  std::vector<TriMesh> collider_meshes_;  // per collider, placed (empty for other shapes)
 };
 
 // Plan, Admit and Sample in one call. `warnings` receives non-fatal notes (e.g. an open mesh

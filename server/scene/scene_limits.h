@@ -20,6 +20,7 @@ struct SceneLimits {
   std::uint32_t max_frames = 100000;
   std::size_t max_particles = 20'000'000;          // per scene
   std::size_t max_objects = 256;
+  std::size_t max_colliders = 64;                  // per scene
   std::size_t max_mesh_bytes = 256u << 20;         // embedded mesh data, all objects together
   std::size_t max_mesh_triangles = 10'000'000;     // per mesh
   // Estimated bytes of one session (scene/admission.h: engine, grid, one frame, mesher);

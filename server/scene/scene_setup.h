@@ -25,6 +25,8 @@ struct SceneSetup {
   State state;
   std::vector<std::string> object_names;      // indexed by Particles::object
   std::vector<std::string> object_materials;  // material name per object
+  std::vector<std::string> collider_names;    // per model.colliders entry
+  std::vector<bool> collider_output;          // per collider: its surface goes out with frames
   std::int64_t frames = defaults::kFrames;
   OutputSettings output;
 };

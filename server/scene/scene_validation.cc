@@ -10,42 +10,13 @@
 #include "base/problems.h"
 #include "core/scene_defaults.h"
 #include "scene/enum_check.h"
+#include "scene/field_checks.h"
+#include "scene/collider_validation.h"
 
 namespace mpm {
 namespace {
 
 using v1::Scene;
-
-std::string Num(double x) { return FormatNumber(x); }
-
-// A name from the scene, quoted and capped for a message.
-std::string Quoted(const std::string& name) {
-  std::string q(1, '"');
-  q += CapEcho(name);
-  q += '"';
-  return q;
-}
-
-// "x must be in [lo, hi]"-style checks that print the offending value.
-void InRange(Problems* p, const std::string& field, double v, double lo, double hi, bool lo_open,
-             bool hi_open) {
-  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  p->Check(ok, field, Num(v) + " is outside " + (lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) +
-                          (hi_open ? ")" : "]"));
-}
-
-void Positive(Problems* p, const std::string& field, double v) {
-  p->Check(std::isfinite(v) && v > 0, field, Num(v) + " must be > 0");
-}
-
-void CheckVec3Finite(Problems* p, const std::string& field, const v1::Vec3& v) {
-  p->Check(std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()), field,
-           "must be finite");
-}
-
-void CheckWall(Problems* p, const std::string& field, const v1::Wall& w) {
-  InRange(p, field + ".friction", w.friction(), 0, 10, false, false);
-}
 
 void CheckElasticParameters(Problems* p, const std::string& f, bool has_e, double e, bool has_nu,
                             double nu) {
@@ -92,6 +63,7 @@ void CheckEnums(Problems* p, const Scene& scene) {
   for (int i = 0; i < scene.objects_size(); ++i)
     CheckEnum<v1::Sampling::Mode>(p, "objects[" + std::to_string(i) + "].sampling.mode",
                                   scene.objects(i).sampling().mode());
+  CheckColliderEnums(p, scene);
   for (int i = 0; i < scene.output().attributes_size(); ++i)
     CheckEnum<v1::Output::Attribute>(p, "output.attributes[" + std::to_string(i) + "]",
                                      scene.output().attributes(i));
@@ -175,7 +147,7 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
   over_limit.Check(std::size_t(scene.objects_size()) <= limits.max_objects, "objects",
                    Num(scene.objects_size()) + " objects is above the limit " + Num(limits.max_objects));
   static const std::regex kName("[A-Za-z0-9_.-]{1,64}");
-  std::set<std::string> names;
+  std::set<std::string> names;  // objects' and colliders'
   std::size_t mesh_bytes = 0;
   for (int i = 0; i < scene.objects_size(); ++i) {
     const v1::Object& o = scene.objects(i);
@@ -192,14 +164,10 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
 
     const bool is_mesh = o.shape_case() == v1::Object::kMesh;
     switch (o.shape_case()) {
-      case v1::Object::kMesh: {
-        const v1::MeshShape& m = o.mesh();
-        p.Check(m.path().empty() != m.data().empty(), field + ".mesh", "needs exactly one of path, data");
-        p.Check(m.data().empty() || !m.format().empty(), field + ".mesh.format",
-                "is required with data (a file extension such as \"obj\")");
-        mesh_bytes += m.data().size();
+      case v1::Object::kMesh:
+        CheckMeshShape(&p, field + ".mesh", o.mesh());
+        mesh_bytes += o.mesh().data().size();
         break;
-      }
       case v1::Object::kBox:
         Positive(&p, field + ".box.size.x", o.box().size().x());
         Positive(&p, field + ".box.size.y", o.box().size().y());
@@ -217,31 +185,7 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
         break;
     }
 
-    const v1::Transform& tr = o.transform();
-    CheckVec3Finite(&p, field + ".transform.translation", tr.translation());
-    CheckVec3Finite(&p, field + ".transform.rotation_deg", tr.rotation_deg());
-    if (tr.has_scale()) Positive(&p, field + ".transform.scale", tr.scale());
-    if (tr.has_scale_xyz()) {
-      p.Check(!tr.has_scale(), field + ".transform", "give scale or scale_xyz, not both");
-      Positive(&p, field + ".transform.scale_xyz.x", tr.scale_xyz().x());
-      Positive(&p, field + ".transform.scale_xyz.y", tr.scale_xyz().y());
-      Positive(&p, field + ".transform.scale_xyz.z", tr.scale_xyz().z());
-    }
-    if (tr.has_fit()) {
-      const std::string fit_field = field + ".transform.fit";
-      p.Check(is_mesh, fit_field, "needs a mesh shape (box, sphere and cylinder are sized in metres)");
-      p.Check(!tr.has_scale() && !tr.has_scale_xyz(), fit_field,
-              "not with scale or scale_xyz: fit sets the scale");
-      const v1::Fit& fit = tr.fit();
-      p.Check(fit.has_size() || fit.has_size_xyz(), fit_field, "needs size or size_xyz");
-      p.Check(!(fit.has_size() && fit.has_size_xyz()), fit_field, "give size or size_xyz, not both");
-      if (fit.has_size()) Positive(&p, fit_field + ".size", fit.size());
-      if (fit.has_size_xyz()) {
-        Positive(&p, fit_field + ".size_xyz.x", fit.size_xyz().x());
-        Positive(&p, fit_field + ".size_xyz.y", fit.size_xyz().y());
-        Positive(&p, fit_field + ".size_xyz.z", fit.size_xyz().z());
-      }
-    }
+    CheckTransform(&p, field + ".transform", o.transform(), is_mesh);
     CheckVec3Finite(&p, field + ".velocity", o.velocity());
     if (o.has_density()) Positive(&p, field + ".density", o.density());
 
@@ -264,7 +208,8 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
                 "model differs from material " + Quoted(o.material()));
     }
   }
-  over_limit.Check(mesh_bytes <= limits.max_mesh_bytes, "objects[].mesh.data",
+  CheckColliders(&p, &over_limit, scene, limits, &names, &mesh_bytes);
+  over_limit.Check(mesh_bytes <= limits.max_mesh_bytes, "objects[].mesh.data + colliders[].mesh.data",
                    Num(double(mesh_bytes)) + " bytes of embedded meshes is above the limit " +
                        Num(double(limits.max_mesh_bytes)));
 

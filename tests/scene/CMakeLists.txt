@@ -1,4 +1,4 @@
-foreach(name admission object_transform scene_json scene_validation scene_builder scene_objects)
+foreach(name admission collider_scene object_transform scene_json scene_validation scene_builder scene_objects)
   mpm_add_test(${name}_test ${name}_test.cc mpm_scene)
   target_compile_definitions(${name}_test PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 endforeach()

@@ -193,3 +193,60 @@ TEST(SceneValidationTest, EchoedValuesAreCappedAndIntegersExact) {
 
 }  // namespace
 }  // namespace mpm
+
+namespace mpm {
+namespace {
+
+TEST(SceneValidationTest, ColliderProblemsNameTheirFields) {
+  const v1::Scene scene = Parse(R"({
+    "objects": [{"name": "a", "material": "fluid", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}],
+    "colliders": [
+      {"name": "a", "sphere": {"radius": -1}},
+      {"name": "floor", "plane": {"normal": {}}, "transform": {"scale": 2}},
+      {"name": "nothing"},
+      {"name": "egg", "sphere": {"radius": 0.1}, "transform": {"scale_xyz": {"x": 1, "y": 2, "z": 1}}},
+      {"name": "can", "cylinder": {"radius": 0.1, "height": -0.2}, "friction": 11,
+       "transform": {"scale_xyz": {"x": 1, "y": 2, "z": 3}}},
+      {"name": "paddle", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+       "motion": {"velocity": {"x": 1},
+                  "keyframes": [{"time": 1}, {"time": 0.5}, {"time": -1}]}},
+      {"name": "rock", "mesh": {"data": "AAAA"}, "behavior": 9}
+    ]
+  })");
+  const Status s = ValidateScene(scene, SceneLimits{});
+  ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
+  for (const char* expected : {
+           "colliders[0].name: \"a\" is used by an object or an earlier collider",
+           "colliders[0].sphere.radius: -1 must be > 0",
+           "colliders[1].plane.normal: must not be zero",
+           "colliders[1].transform: a plane takes no scale",
+           "colliders[2]: needs a shape: one of plane, box, sphere, cylinder, mesh",
+           "colliders[3].transform.scale_xyz: a sphere collider takes a uniform scale only",
+           "colliders[4].cylinder.height: -0.2 must be > 0",
+           "colliders[4].friction: 11 is outside [0, 10]",
+           "colliders[4].transform.scale_xyz: a cylinder collider needs equal x and z scales",
+           "colliders[5].motion: give velocity / angular_velocity or keyframes, not both",
+           "colliders[5].motion.keyframes[1].time: 0.5 is not after the previous key's 1",
+           "colliders[5].motion.keyframes[2].time: -1 must be >= 0",
+           "colliders[6].mesh.format: is required with data",
+           "colliders[6].behavior: 9 is not a known WallBehavior"})
+    EXPECT_THAT(s.message(), HasSubstr(expected));
+}
+
+TEST(SceneValidationTest, CollidersAboveTheLimitAreResourceExhausted) {
+  v1::Scene scene = Parse(kValid);
+  for (int i = 0; i < 3; ++i) {
+    v1::Collider* c = scene.add_colliders();
+    c->set_name("c" + std::to_string(i));
+    c->mutable_sphere()->set_radius(0.1);
+  }
+  SceneLimits limits;
+  limits.max_colliders = 2;
+  const Status s = ValidateScene(scene, limits);
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(s.message(), HasSubstr("colliders: 3 colliders is above the limit 2"));
+}
+
+}  // namespace
+}  // namespace mpm

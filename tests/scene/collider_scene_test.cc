@@ -1,0 +1,238 @@
+// Colliders from scene to motion, with answers known in advance: a block sliding down a tilted
+// plane with Coulomb friction (and one that holds), a ball rolling off a sphere on the side it
+// was dropped, a moving box pushing a block, a spinning sticky cylinder dragging material at
+// omega r, a 1 dx plate holding back a fluid column; determinism for any thread count and a
+// rebuilt scene resuming a checkpoint bit for bit.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include "core/solver.h"
+#include "scene/scene_builder.h"
+#include "scene/scene_json.h"
+
+namespace mpm {
+namespace {
+
+SceneSetup Build(const std::string& json, std::vector<std::string>* warnings = nullptr) {
+  v1::Scene scene;
+  const Status parsed = ParseSceneJson(json, "test", &scene);
+  EXPECT_TRUE(parsed.ok()) << parsed.ToString();
+  std::vector<std::string> w;
+  SceneSetup setup;
+  const Status built = BuildScene(scene, SceneBuildOptions{}, &setup, warnings ? warnings : &w);
+  EXPECT_TRUE(built.ok()) << built.ToString();
+  return setup;
+}
+
+// Runs `frames` frames; fails the test on a solver error.
+void Simulate(SceneSetup* setup, int frames, Workspace* ws) {
+  for (int f = 0; f < frames; ++f) {
+    const Status s = AdvanceFrame(setup->model, &setup->state, ws);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+  }
+}
+void Simulate(SceneSetup* setup, int frames) {
+  Workspace ws;
+  Simulate(setup, frames, &ws);
+}
+
+Vec3d MeanPosition(const Particles& ps) {
+  Vec3d sum = Vec3d::Zero();
+  for (const Vec3& x : ps.x) sum += x.cast<double>();
+  return sum / double(ps.size());
+}
+Vec3d MeanVelocity(const Particles& ps) {
+  Vec3d sum = Vec3d::Zero();
+  for (const Vec3& v : ps.v) sum += v.cast<double>();
+  return sum / double(ps.size());
+}
+
+// An elastic 0.1 m cube resting on a plane through (0.6, 0.3, 0.5) tilted by theta about z,
+// with friction mu; 64^3, 1/120 s frames.
+std::string TiltedPlane(double theta_deg, double mu) {
+  const double t = theta_deg * M_PI / 180;
+  const Vec3d n(-std::sin(t), std::cos(t), 0);
+  const Vec3d centre = Vec3d(0.6, 0.3, 0.5) + 0.05 * n;
+  char json[2048];
+  std::snprintf(json, sizeof json, R"({
+    "domain": {"resolution": 64},
+    "time": {"frames": 24, "fixed": {"dt": 1e-4}},
+    "materials": [{"name": "block", "density": 1000,
+                   "elastic": {"youngs_modulus": 2e5, "poisson_ratio": 0.3}}],
+    "objects": [{"name": "block", "material": "block", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+                 "transform": {"translation": {"x": %.17g, "y": %.17g, "z": 0.5},
+                               "rotation_deg": {"z": %.17g}}}],
+    "colliders": [{"name": "slope", "plane": {"normal": {"y": 1}},
+                   "transform": {"translation": {"x": 0.6, "y": 0.3, "z": 0.5},
+                                 "rotation_deg": {"z": %.17g}},
+                   "behavior": "SLIP", "friction": %.17g}]
+  })", centre.x(), centre.y(), theta_deg, theta_deg, mu);
+  return json;
+}
+
+TEST(ColliderSceneTest, BlockSlidesDownATiltedPlaneWithCoulombsAcceleration) {
+  const double theta = 30 * M_PI / 180, mu = 0.2, g = 9.8;
+  SceneSetup s = Build(TiltedPlane(30, mu));
+  ASSERT_GT(s.state.particles.size(), 1000u);
+  const Vec3d down(-std::cos(theta), -std::sin(theta), 0);  // down the slope
+  const Vec3d x0 = MeanPosition(s.state.particles);
+  Simulate(&s, 24);  // 0.2 s
+  const double travelled = (MeanPosition(s.state.particles) - x0).dot(down);
+  const double a = 2 * travelled / (0.2 * 0.2);
+  const double expected = g * (std::sin(theta) - mu * std::cos(theta));
+  std::printf("tilted plane: a = %.4f m/s^2 over 0.2 s, g (sin - mu cos) = %.4f\n", a, expected);
+  EXPECT_NEAR(a, expected, 0.05 * expected) << "travelled " << travelled << " m";
+  // It stays on the plane: no particle sinks more than half a cell below it.
+  const Vec3d n(-std::sin(theta), std::cos(theta), 0);
+  for (const Vec3& x : s.state.particles.x)
+    ASSERT_GT((x.cast<double>() - Vec3d(0.6, 0.3, 0.5)).dot(n), -0.5 / 64);
+}
+
+TEST(ColliderSceneTest, BlockHoldsOnAPlaneWhenTanThetaIsBelowMu) {
+  SceneSetup s = Build(TiltedPlane(30, 0.8));
+  const Vec3d x0 = MeanPosition(s.state.particles);
+  Simulate(&s, 24);
+  // Sliding freely it would travel g sin(theta) t^2 / 2 = 98 mm in 0.2 s.
+  std::printf("held: moved %.2e m, speed %.2e m/s\n",
+              (MeanPosition(s.state.particles) - x0).norm(), MeanVelocity(s.state.particles).norm());
+  EXPECT_LT((MeanPosition(s.state.particles) - x0).norm(), 0.002);
+  EXPECT_LT(MeanVelocity(s.state.particles).norm(), 0.02);
+}
+
+TEST(ColliderSceneTest, BallDroppedOnASphereRollsOffTheSideItWasDroppedOn) {
+  SceneSetup s = Build(R"({
+    "domain": {"resolution": 48},
+    "time": {"frames": 60, "fixed": {"dt": 2e-4}},
+    "materials": [{"name": "ball", "density": 1000,
+                   "elastic": {"youngs_modulus": 1e5, "poisson_ratio": 0.3}}],
+    "objects": [{"name": "ball", "material": "ball", "sphere": {"radius": 0.06},
+                 "transform": {"translation": {"x": 0.52, "y": 0.62, "z": 0.5}}}],
+    "colliders": [{"name": "dome", "sphere": {"radius": 0.15},
+                   "transform": {"translation": {"x": 0.5, "y": 0.3, "z": 0.5}}}]
+  })");
+  Simulate(&s, 60);  // 0.5 s
+  const Vec3d c = MeanPosition(s.state.particles);
+  std::printf("ball: centre at (%.3f %.3f %.3f) after 0.5 s\n", c.x(), c.y(), c.z());
+  EXPECT_GT(c.x(), 0.62) << c.transpose();  // off to +x, the side of the 2 cm offset
+  EXPECT_LT(std::abs(c.z() - 0.5), 0.01) << c.transpose();
+}
+
+TEST(ColliderSceneTest, MovingBoxPushesARestingBlockUpToItsSpeed) {
+  SceneSetup s = Build(R"({
+    "domain": {"resolution": 48,
+               "faces": {"y_min": {"behavior": "SLIP", "friction": 0.3}}},
+    "time": {"frames": 60, "fixed": {"dt": 2e-4}},
+    "materials": [{"name": "block", "density": 1000,
+                   "elastic": {"youngs_modulus": 1e5, "poisson_ratio": 0.3}}],
+    "objects": [{"name": "block", "material": "block", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+                 "transform": {"translation": {"x": 0.4, "y": 0.1125, "z": 0.5}}}],
+    "colliders": [{"name": "pusher", "box": {"size": {"x": 0.05, "y": 0.15, "z": 0.2}},
+                   "transform": {"translation": {"x": 0.3, "y": 0.14, "z": 0.5}},
+                   "motion": {"velocity": {"x": 0.4}}}]
+  })");
+  Simulate(&s, 60);  // 0.5 s: the box meets the block at about 0.06 s
+  const Vec3d v = MeanVelocity(s.state.particles);
+  std::printf("pushed block: v = (%.3f %.3f %.3f) m/s, pusher 0.4\n", v.x(), v.y(), v.z());
+  EXPECT_NEAR(v.x(), 0.4, 0.04) << v.transpose();
+  EXPECT_GT(MeanPosition(s.state.particles).x(), 0.55);
+}
+
+TEST(ColliderSceneTest, SpinningStickyCylinderDragsMaterialAtOmegaR) {
+  // A tube of elastic material round a sticky cylinder spinning at 3 rad/s about its axis (y),
+  // no gravity: the cylinder's particles are left out of the object, the rest turn with it.
+  std::vector<std::string> warnings;
+  SceneSetup s = Build(R"({
+    "domain": {"resolution": 48},
+    "gravity": {},
+    "time": {"frames": 48, "fixed": {"dt": 2e-4}},
+    "materials": [{"name": "jelly", "density": 1000,
+                   "elastic": {"youngs_modulus": 5e4, "poisson_ratio": 0.3}}],
+    "objects": [{"name": "tube", "material": "jelly", "cylinder": {"radius": 0.16, "height": 0.1},
+                 "transform": {"translation": {"x": 0.5, "y": 0.45, "z": 0.5}}}],
+    "colliders": [{"name": "spindle", "cylinder": {"radius": 0.1, "height": 0.3},
+                   "transform": {"translation": {"x": 0.5, "y": 0.35, "z": 0.5}},
+                   "behavior": "STICKY", "motion": {"angular_velocity": {"y": 3}}}]
+  })", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("inside collider \"spindle\""), std::string::npos) << warnings[0];
+  Simulate(&s, 48);  // 0.4 s
+  // Angular velocity of the material: sum (r x v)_y / sum r^2 over its particles.
+  double moment = 0, inertia = 0;
+  const Particles& ps = s.state.particles;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    const Vec3d r = ps.x[p].cast<double>() - Vec3d(0.5, 0, 0.5);
+    const Vec3d rxz(r.x(), 0, r.z());
+    moment += rxz.cross(ps.v[p].cast<double>()).y();
+    inertia += rxz.squaredNorm();
+  }
+  std::printf("spun tube: omega = %.3f rad/s, spindle 3\n", moment / inertia);
+  EXPECT_NEAR(moment / inertia, 3.0, 0.3);
+}
+
+TEST(ColliderSceneTest, PlateOneCellThickHoldsBackAFluidColumn) {
+  SceneSetup s = Build(R"({
+    "domain": {"resolution": 32},
+    "time": {"frames": 60, "fixed": {"dt": 2e-4}},
+    "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.25, "y": 0.6, "z": 0.8}},
+                 "transform": {"translation": {"x": 0.22, "y": 0.4, "z": 0.5}}}],
+    "colliders": [{"name": "plate", "box": {"size": {"x": 0.03125, "y": 0.9, "z": 1.0}},
+                   "transform": {"translation": {"x": 0.375, "y": 0.45, "z": 0.5}}}]
+  })");
+  Simulate(&s, 60);  // 0.5 s: free, the column would reach x = 0.9
+  float right = 0;
+  for (const Vec3& x : s.state.particles.x) right = std::max(right, x.x());
+  std::printf("plate: rightmost particle at x = %.4f, plate face at %.4f\n", right,
+              0.375 - 0.03125 / 2);
+  EXPECT_LT(right, 0.375f - 0.03125f / 2 + 0.5f / 32) << "a particle passed the plate";
+}
+
+const char* kMovingScene = R"({
+  "domain": {"resolution": 32},
+  "time": {"frames": 12},
+  "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.4, "y": 0.3, "z": 0.4}},
+               "transform": {"translation": {"x": 0.5, "y": 0.2, "z": 0.5}}},
+              {"name": "snow", "material": "snow", "sphere": {"radius": 0.1},
+               "transform": {"translation": {"x": 0.5, "y": 0.6, "z": 0.5}}}],
+  "colliders": [{"name": "paddle", "box": {"size": {"x": 0.3, "y": 0.05, "z": 0.05}},
+                 "transform": {"translation": {"x": 0.5, "y": 0.25, "z": 0.5}},
+                 "behavior": "SLIP", "friction": 0.5,
+                 "motion": {"keyframes": [{"time": 0},
+                                          {"time": 0.1, "translation": {"y": 0.1}, "rotation_deg": {"y": 90}}]}},
+                {"name": "ramp", "plane": {"point": {"y": 0.1}, "normal": {"x": 0.3, "y": 1}}}]
+})";
+
+TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
+  SceneSetup one = Build(kMovingScene), two = Build(kMovingScene);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Simulate(&one, 12);
+  omp_set_num_threads(std::max(2, threads));
+  Simulate(&two, 12);
+  omp_set_num_threads(threads);
+  ASSERT_EQ(one.state.particles.size(), two.state.particles.size());
+  for (std::size_t p = 0; p < one.state.particles.size(); ++p) {
+    ASSERT_EQ(one.state.particles.x[p], two.state.particles.x[p]) << p;
+    ASSERT_EQ(one.state.particles.v[p], two.state.particles.v[p]) << p;
+  }
+}
+
+TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
+  // What recovery does: the model from the scene again, the state from the checkpoint.
+  SceneSetup straight = Build(kMovingScene);
+  Simulate(&straight, 5);
+  const State checkpoint = straight.state;
+  Simulate(&straight, 7);
+  SceneSetup resumed = Build(kMovingScene);
+  resumed.state = checkpoint;
+  Simulate(&resumed, 7);
+  ASSERT_EQ(resumed.state.particles.size(), straight.state.particles.size());
+  for (std::size_t p = 0; p < straight.state.particles.size(); ++p)
+    ASSERT_EQ(resumed.state.particles.x[p], straight.state.particles.x[p]) << p;
+}
+
+}  // namespace
+}  // namespace mpm
