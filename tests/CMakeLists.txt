@@ -17,8 +17,16 @@ function(mpm_add_test name source)
   if(ARG_PREFIXED)
     set(prefix "${name}.")
   endif()
-  gtest_discover_tests(${name} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "MPM_MESH_DIR=${MPM_MESH_DIR};OMP_WAIT_POLICY=passive")
+  gtest_discover_tests(${name} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60 TEST_LIST ${name}_TESTS)
+  # The environment comes from a file ctest reads after the discovered tests: through
+  # gtest_discover_tests' PROPERTIES a list keeps only its first entry (CMake 3.25), which
+  # left every test without OMP_WAIT_POLICY.
+  set(env "MPM_MESH_DIR=${MPM_MESH_DIR};OMP_WAIT_POLICY=passive")
+  set(env_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_env.cmake")
+  file(WRITE "${env_file}" "if(${name}_TESTS)\n"
+       "  set_tests_properties(\${${name}_TESTS} PROPERTIES ENVIRONMENT \"${env}\")\n"
+       "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${env_file}")
 endfunction()
 
 set(MPM_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH "Seed meshes for tests and benchmarks")
