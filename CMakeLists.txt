@@ -31,6 +31,43 @@ if(MPM_DOUBLE)
   target_compile_definitions(mpm_options INTERFACE MPM_DOUBLE)
 endif()
 
+# Sanitizer trees (scripts/test.sh --sanitize): every target, generated code included, is
+# built with MPM_SANITIZE=address (ASan + UBSan, any undefined behaviour aborts) or thread
+# (TSan). TSan needs clang: clang's OpenMP runtime (libomp) reports its barriers and locks to
+# TSan through its Archer tool, while GCC's libgomp is not instrumented and every OpenMP
+# barrier would read as a race. ASan builds with GCC too; test.sh takes clang for both (its
+# ASan tree builds in about two thirds of GCC's time). tests/CMakeLists.txt gives the tests
+# the runtime options and suppressions of tests/sanitizers/.
+#
+# The hot kernels are built once, for plain x86-64 (MPM_NO_CLONES): instrumented three times
+# over with everything inlined (target_clones + flatten), transfer.cc alone took a fifth of
+# the ASan tree's build.
+set(MPM_SANITIZE "" CACHE STRING "Sanitizers for every target: address (ASan + UBSan) or thread (TSan)")
+if(NOT MPM_SANITIZE STREQUAL "")
+  add_compile_definitions(MPM_NO_CLONES)
+endif()
+if(MPM_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=undefined,float-cast-overflow -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 (scripts/test.sh uses clang): its vptr check tests a lambda's closure instead of
+    # `this` when a [&] lambda in a member function calls a member function pointer on a
+    # member (simulation_service.cc, Act) and reports every such call; instrumented,
+    # libstdc++'s std::regex warns of its own std::function members (-Wmaybe-uninitialized).
+    add_compile_options(-fno-sanitize=vptr -Wno-maybe-uninitialized)
+  endif()
+elseif(MPM_SANITIZE STREQUAL "thread")
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MPM_SANITIZE=thread needs clang (libomp with Archer); "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT MPM_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MPM_SANITIZE must be address, thread or empty, not \"${MPM_SANITIZE}\"")
+endif()
+
 # The version, from project(VERSION) above only: mpmd and mpmctl include mpm_version.h
 # (mpm::kVersion) generated into the build tree; client/python writes it for mpm_client.
 configure_file(server/base/version.h.in ${PROJECT_BINARY_DIR}/generated/mpm_version.h @ONLY)

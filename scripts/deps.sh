@@ -16,7 +16,7 @@ packages=(
   zlib1g-dev nlohmann-json3-dev  # server/base: CRC-32; server/export: manifest JSON
   libgrpc++-dev protobuf-compiler-grpc grpc-proto  # mpmd and mpmctl: gRPC, health.proto
   openssl                 # tests/service: certificates for the TLS tests
-  clang-14 libclang-rt-14-dev libomp-14-dev  # scripts/fuzz.sh: libFuzzer, ASan, UBSan, OpenMP for clang
+  clang-14 libclang-rt-14-dev libomp-14-dev  # fuzz.sh and the sanitizer trees: libFuzzer, ASan, UBSan, TSan, libomp (Archer)
   python3-grpcio python3-protobuf python3-numpy python3-pytest python3-matplotlib  # client/python, its tests, examples
 )
 

@@ -1,7 +1,7 @@
 # mpmctl against a real mpmd process (both binaries as built here).
-mpm_add_test(cli_test cli_test.cc)
+mpm_add_test(cli_test cli_test.cc ENGINE_THREADS)
 target_compile_definitions(cli_test PRIVATE MPMD_PATH="$<TARGET_FILE:mpmd>" MPMCTL_PATH="$<TARGET_FILE:mpmctl>")
 add_dependencies(cli_test mpmd mpmctl)
-mpm_add_test(durability_test durability_test.cc)
+mpm_add_test(durability_test durability_test.cc ENGINE_THREADS)
 target_compile_definitions(durability_test PRIVATE MPMD_PATH="$<TARGET_FILE:mpmd>" MPMCTL_PATH="$<TARGET_FILE:mpmctl>")
 add_dependencies(durability_test mpmd mpmctl)

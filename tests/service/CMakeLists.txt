@@ -3,7 +3,7 @@
 find_package(ZLIB REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 foreach(name lifecycle building streaming flow errors security daemon bad_values request_parse)
-  mpm_add_test(service_${name}_test ${name}_test.cc PREFIXED mpm_service mpm_grpc ZLIB::ZLIB)
+  mpm_add_test(service_${name}_test ${name}_test.cc PREFIXED ENGINE_THREADS mpm_service mpm_grpc ZLIB::ZLIB)
 endforeach()
 # The daemon test runs the real mpmd binary and talks to reflection (libgrpc++_reflection).
 target_link_libraries(service_daemon_test PRIVATE gRPC::grpc++_reflection)
