@@ -276,9 +276,10 @@ class Client {
     return stub_->GetFrame(&c, r, out);
   }
 
-  // Polls GetSession every 5 ms until `done(session)` or `timeout`; returns the last answer.
+  // Polls GetSession every 5 ms until `done(session)` or `timeout` (generous: the sanitizer
+  // trees run 3 to 20 times slower); returns the last answer.
   v1::Session WaitFor(const std::string& id, const std::function<bool(const v1::Session&)>& done,
-                      std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+                      std::chrono::milliseconds timeout = std::chrono::seconds(120)) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     v1::Session s;
     while (true) {
@@ -298,11 +299,11 @@ class Client {
     }
   }
   v1::Session WaitForState(const std::string& id, v1::SessionState state,
-                           std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+                           std::chrono::milliseconds timeout = std::chrono::seconds(120)) {
     return WaitFor(id, [&](const v1::Session& s) { return s.state() == state; }, timeout);
   }
   v1::Session WaitFinished(const std::string& id,
-                           std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+                           std::chrono::milliseconds timeout = std::chrono::seconds(120)) {
     return WaitFor(id, [](const v1::Session& s) {
       return s.state() == v1::COMPLETED || s.state() == v1::FAILED || s.state() == v1::CANCELLED;
     }, timeout);

@@ -34,7 +34,9 @@ TEST(LifecycleTest, RunsToCompletionWithProgressTimesAndObjects) {
   const auto before = std::chrono::system_clock::now();
   ASSERT_TRUE(client.Create(MakeScene(spec), &created, false, {{"team", "a"}}).ok());
   EXPECT_THAT(created.id(), ::testing::StartsWith("s-"));
-  EXPECT_TRUE(created.state() == v1::QUEUED || created.state() == v1::RUNNING)
+  // The scene builds in the session: any state up to RUNNING, depending on the machine's speed.
+  EXPECT_TRUE(created.state() == v1::QUEUED || created.state() == v1::BUILDING ||
+              created.state() == v1::RUNNING)
       << v1::SessionState_Name(created.state());
   EXPECT_EQ(created.owner(), "anonymous");
   EXPECT_EQ(created.scene_name(), "two boxes");
@@ -56,11 +58,11 @@ TEST(LifecycleTest, RunsToCompletionWithProgressTimesAndObjects) {
   EXPECT_EQ(created.objects(0).material_model(), "fluid");
   EXPECT_EQ(created.objects(1).name(), "jelly");
   EXPECT_EQ(created.objects(1).material_model(), "elastic");
-  EXPECT_EQ(created.objects(0).particles() + created.objects(1).particles(), created.particle_count());
-  // 0.25 m cube at 8 particles per (1/24 m) cell: 12^3 lattice points.
-  EXPECT_EQ(created.objects(0).particles(), 12 * 12 * 12);
 
   const v1::Session done = client.WaitFinished(created.id());
+  EXPECT_EQ(done.objects(0).particles() + done.objects(1).particles(), done.particle_count());
+  // 0.25 m cube at 8 particles per (1/24 m) cell: 12^3 lattice points.
+  EXPECT_EQ(done.objects(0).particles(), 12 * 12 * 12);
   EXPECT_EQ(done.state(), v1::COMPLETED);
   EXPECT_EQ(done.error(), "");
   EXPECT_EQ(done.progress().frames_done(), done.progress().frames_total());

@@ -64,7 +64,7 @@ class SessionManagerTest : public ::testing::Test {
 
   // Waits (on the manager's change notifications) until `done`.
   SessionInfo WaitUntil(const std::string& id, const std::function<bool(const SessionInfo&)>& done,
-                        std::chrono::seconds timeout = 20s) {
+                        std::chrono::seconds timeout = 120s) {  // the sanitizer trees are slow
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     SessionInfo info = Get(id);
     while (!done(info) && std::chrono::steady_clock::now() < deadline) {
