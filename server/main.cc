@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-frames", o.service.scene.max_frames, "Frames per session")->capture_default_str();
   app.add_option("--max-objects", o.service.scene.max_objects, "Objects per scene")->capture_default_str();
+  app.add_option("--max-colliders", o.service.scene.max_colliders, "Colliders per scene")->capture_default_str();
   app.add_option("--max-scene-bytes", o.service.max_scene_bytes,
                  "Bytes of a CreateSession request (embedded meshes included), e.g. 256MiB")
       ->capture_default_str()->transform(CLI::AsSizeValue(false));

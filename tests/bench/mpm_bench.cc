@@ -6,7 +6,11 @@
 //   seed-late  the seed scene after --seed-frames frames (default 60: the fluid has splashed
 //            over the floor, the costliest phase of the animation)
 //   seed-anim  the whole 300-frame seed animation with 2 threads: total and mean per substep
-// Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|all] [--warmup N]
+//   seed+rock, seed-late+rock  the same states with a mesh collider added (spot.obj fitted
+//            into 0.3 m, on the floor at the centre, where seed-late's fluid has spread): the
+//            collider's cost per substep against the line before it; also prints the time
+//            its signed distance field takes to build
+// Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|rock|all] [--warmup N]
 //                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
 //                  [--seed-frames N] [--state-cache FILE] [--split]
 // By default P2G, the grid update and G2P run as one pass, as in the solver ("transfers");
@@ -29,6 +33,7 @@
 #include <vector>
 
 #include "base/atomic_file.h"
+#include "core/distance_grid.h"
 #include "core/solver.h"
 #include "core/validation.h"
 #include "scene/scene_builder.h"
@@ -176,8 +181,32 @@ int main(int argc, char** argv) {
     }
   };
   auto load_seed = [&](int resolution, mpm::SceneSetup* seed) { load("seed.json", resolution / 128, seed); };
+  // The seed scene with a mesh collider on the floor (the "+rock" scenarios).
+  auto load_rock = [&](mpm::SceneSetup* setup) {
+    const std::string path = opt.scenes_dir + "/seed.json";
+    mpm::v1::Scene spec;
+    mpm::Status s = mpm::LoadSceneFile(path, &spec);
+    mpm::v1::Collider* c = spec.add_colliders();
+    c->set_name("rock");
+    c->mutable_mesh()->set_path("spot.obj");
+    c->mutable_transform()->mutable_fit()->set_size(0.3);
+    c->mutable_transform()->mutable_translation()->set_x(0.5);
+    c->mutable_transform()->mutable_translation()->set_y(0.1);
+    c->mutable_transform()->mutable_translation()->set_z(0.5);
+    mpm::SceneBuildOptions build;
+    build.scene_dir = opt.scenes_dir;
+    build.mesh_path = mpm::DefaultMeshPath(opt.scenes_dir, opt.mesh_path);
+    std::vector<std::string> warnings;
+    if (s.ok()) s = mpm::BuildScene(spec, build, setup, &warnings);
+    if (!s.ok()) {
+      std::fprintf(stderr, "mpm_bench: seed + rock: %s\n", s.ToString().c_str());
+      std::exit(1);
+    }
+  };
+  const bool rocks = all || opt.scenario == "rock";  // "rock": seed, seed-late and their +rock
   for (const char* name : {"seed", "seed512", "seed-late"}) {
-    if (!wants(name)) continue;
+    const bool with_rock = rocks && std::strcmp(name, "seed512") != 0;
+    if (!wants(name) && !with_rock) continue;
     mpm::SceneSetup seed;
     load_seed(std::strcmp(name, "seed512") == 0 ? 512 : 128, &seed);
     if (std::strcmp(name, "seed-late") == 0 && !LoadCachedState(opt.state_cache, &seed.state)) {
@@ -190,6 +219,18 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "mpm_bench: %s\n", s.ToString().c_str());
     }
     rc |= Run(name, seed, opt);
+    if (with_rock) {
+      mpm::SceneSetup rock;
+      const auto t0 = std::chrono::steady_clock::now();
+      load_rock(&rock);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const mpm::DistanceGrid& field = *rock.model.colliders.back().distance;
+      std::printf("rock: seed scene + mesh collider built in %.3f s (field %dx%dx%d bricks, %.1f MiB)\n",
+                  secs, field.bricks.x(), field.bricks.y(), field.bricks.z(),
+                  double(field.bytes()) / (1 << 20));
+      rock.state = seed.state;
+      rc |= Run((std::string(name) + "+rock").c_str(), rock, opt);
+    }
   }
   if (wants("seed-anim")) {
     mpm::SceneSetup seed;

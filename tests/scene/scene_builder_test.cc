@@ -308,6 +308,23 @@ TEST(SceneBuilderTest, ExampleScenesBuild) {
   EXPECT_EQ(dam.state.particles.size(), 1048576u);
 }
 
+// The collider examples build whole: colliders as written, no particle left out.
+TEST(SceneBuilderTest, ColliderExampleScenesBuild) {
+  REQUIRE_SEED_MESHES();
+  for (const auto& [file, colliders] : std::vector<std::pair<const char*, std::size_t>>{
+           {"dam-obstacle.json", 1}, {"paddle.json", 1}, {"ramp.json", 2}}) {
+    v1::Scene scene;
+    ASSERT_TRUE(LoadSceneFile(std::string(MPM_SCENES_DIR) + "/" + file, &scene).ok()) << file;
+    SceneSetup s;
+    std::vector<std::string> warnings;
+    const Status st = BuildScene(scene, Options(), &s, &warnings);
+    ASSERT_TRUE(st.ok()) << file << ": " << st.ToString();
+    EXPECT_TRUE(warnings.empty()) << file << ": " << warnings.front();
+    EXPECT_EQ(s.model.colliders.size(), colliders) << file;
+    EXPECT_EQ(s.collider_names.size(), colliders) << file;
+  }
+}
+
 TEST(SceneBuilderTest, MissingMeshListsWhereItLooked) {
   SceneSetup s;
   const Status st = Build(OneObject(R"("mesh": {"path": "no-such-mesh.obj"})"), &s);
