@@ -6,6 +6,30 @@
 
 namespace mpm {
 
+TriangleCorners ValidTriangleCorners(const TriMesh& mesh) {
+  TriangleCorners out;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if (!ValidTriangle(t, mesh.vertices.size())) continue;
+    for (int c = 0; c < 3; ++c) out.corners.push_back(mesh.vertices[t(c)]);
+    out.centroids.push_back((mesh.vertices[t(0)] + mesh.vertices[t(1)] + mesh.vertices[t(2)]) / 3);
+  }
+  return out;
+}
+
+int MedianSplit(std::vector<int>* order, int begin, int end, const std::vector<Vec3d>& centroids) {
+  Eigen::AlignedBox3d box;
+  for (int t = begin; t < end; ++t) box.extend(centroids[(*order)[t]]);
+  int axis;
+  box.sizes().maxCoeff(&axis);
+  const int middle = begin + (end - begin) / 2;
+  std::nth_element(order->begin() + begin, order->begin() + middle, order->begin() + end,
+                   [&](int a, int b) {
+                     const double ca = centroids[a](axis), cb = centroids[b](axis);
+                     return ca < cb || (ca == cb && a < b);
+                   });
+  return middle;
+}
+
 MeshCheck CheckMesh(const TriMesh& mesh) {
   MeshCheck check;
   check.vertices = mesh.vertices.size();
@@ -14,10 +38,6 @@ MeshCheck CheckMesh(const TriMesh& mesh) {
 
   // Count edge uses over the triangles with three distinct in-range indices.
   // Edge key: the two vertex indices, smaller first.
-  auto valid = [n = static_cast<long long>(mesh.vertices.size())](const Eigen::Vector3i& t) {
-    return (t.array() >= 0).all() && (t.cast<long long>().array() < n).all() && t(0) != t(1) &&
-           t(1) != t(2) && t(2) != t(0);
-  };
   auto key = [](int a, int b) {
     const auto i = static_cast<std::uint32_t>(a), j = static_cast<std::uint32_t>(b);
     return (std::uint64_t(std::min(i, j)) << 32) | std::max(i, j);
@@ -25,7 +45,7 @@ MeshCheck CheckMesh(const TriMesh& mesh) {
   std::unordered_map<std::uint64_t, std::uint32_t> edge_uses;
   edge_uses.reserve(mesh.triangles.size() * 3 / 2 + 1);
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    if (!valid(t)) continue;
+    if (!ValidTriangle(t, mesh.vertices.size())) continue;
     for (int e = 0; e < 3; ++e) ++edge_uses[key(t(e), t((e + 1) % 3))];
   }
   check.edges = edge_uses.size();
@@ -46,7 +66,7 @@ MeshCheck CheckMesh(const TriMesh& mesh) {
     origin = check.bounds.center();
   }
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    if (!valid(t)) {
+    if (!ValidTriangle(t, mesh.vertices.size())) {
       ++check.degenerate_triangles;
       continue;
     }

@@ -21,6 +21,27 @@ struct TriMesh {
                                            // outside, so (b - a) x (c - a) points outward
 };
 
+// True when triangle t has three distinct vertex indices in [0, vertex_count): the triangles
+// every query structure (winding numbers, nearest-triangle hierarchy) and CheckMesh use.
+inline bool ValidTriangle(const Eigen::Vector3i& t, std::size_t vertex_count) {
+  const auto n = static_cast<long long>(vertex_count);
+  return (t.array() >= 0).all() && (t.cast<long long>().array() < n).all() && t(0) != t(1) &&
+         t(1) != t(2) && t(2) != t(0);
+}
+
+// The corners of the valid triangles of `mesh` (3 per triangle, in triangle order) and each
+// triangle's centroid: what the hierarchies over triangles are built from.
+struct TriangleCorners {
+  std::vector<Vec3d> corners;
+  std::vector<Vec3d> centroids;
+};
+TriangleCorners ValidTriangleCorners(const TriMesh& mesh);
+
+// Reorders (*order)[begin, end) (triangle indices into `centroids`) so that its first half
+// precedes its second along the longest axis of those centroids' bounds (nth_element, ties by
+// index: the same hierarchy on every run); returns the middle, begin + (end - begin) / 2.
+int MedianSplit(std::vector<int>* order, int begin, int end, const std::vector<Vec3d>& centroids);
+
 // What CheckMesh found. Edges are unordered vertex pairs over the non-degenerate-by-index
 // triangles; an edge used by one triangle is a boundary edge, by three or more non-manifold.
 struct MeshCheck {

@@ -21,22 +21,20 @@ double SolidAngle(const Vec3d& a0, const Vec3d& b0, const Vec3d& c0, const Vec3d
 
 }  // namespace
 
+double ExactWindingNumber(const TriMesh& mesh, const Vec3d& p) {
+  double sum = 0;
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    if (ValidTriangle(t, mesh.vertices.size()))
+      sum += SolidAngle(mesh.vertices[t(0)], mesh.vertices[t(1)], mesh.vertices[t(2)], p);
+  return sum * kInvFourPi;
+}
+
 WindingNumber::WindingNumber(const TriMesh& mesh) {
   // Keep the triangles with three distinct in-range indices.
-  std::vector<Vec3d> corners;
-  const auto n = static_cast<long long>(mesh.vertices.size());
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    if ((t.array() < 0).any() || (t.cast<long long>().array() >= n).any()) continue;
-    if (t(0) == t(1) || t(1) == t(2) || t(2) == t(0)) continue;
-    for (int c = 0; c < 3; ++c) corners.push_back(mesh.vertices[t(c)]);
-  }
-  const int count = static_cast<int>(corners.size() / 3);
+  const auto [corners, centroids] = ValidTriangleCorners(mesh);
+  const int count = static_cast<int>(centroids.size());
   if (count == 0) return;
-  std::vector<Vec3d> centroids(count);
-  for (int t = 0; t < count; ++t) {
-    centroids[t] = (corners[3 * t] + corners[3 * t + 1] + corners[3 * t + 2]) / 3;
-    for (int c = 0; c < 3; ++c) bounds_.extend(corners[3 * t + c]);
-  }
+  for (const Vec3d& c : corners) bounds_.extend(c);
   std::vector<int> order(count);
   for (int t = 0; t < count; ++t) order[t] = t;
   nodes_.reserve(2 * (count / kLeafSize + 1));
@@ -45,8 +43,11 @@ WindingNumber::WindingNumber(const TriMesh& mesh) {
   corners_.resize(corners.size());
   for (int t = 0; t < count; ++t)
     for (int c = 0; c < 3; ++c) corners_[3 * t + c] = corners[3 * order[t] + c];
-  // Expansion terms of each node from its triangles.
-  for (Node& node : nodes_) {
+  // Expansion terms of each node from its triangles (nodes independent: in parallel, the same
+  // values on any thread count).
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::size_t n = 0; n < nodes_.size(); ++n) {
+    Node& node = nodes_[n];
     double area_sum = 0;
     Vec3d weighted = Vec3d::Zero();
     for (int t = node.begin; t < node.end; ++t) {
@@ -91,17 +92,7 @@ int WindingNumber::Build(std::vector<int>* order, int begin, int end,
   nodes_[index].begin = begin;
   nodes_[index].end = end;
   if (end - begin <= kLeafSize) return index;
-  // Median split along the longest axis of the centroids' bounds.
-  Eigen::AlignedBox3d box;
-  for (int t = begin; t < end; ++t) box.extend(centroids[(*order)[t]]);
-  int axis;
-  box.sizes().maxCoeff(&axis);
-  const int middle = begin + (end - begin) / 2;
-  std::nth_element(order->begin() + begin, order->begin() + middle, order->begin() + end,
-                   [&](int a, int b) {
-                     const double ca = centroids[a](axis), cb = centroids[b](axis);
-                     return ca < cb || (ca == cb && a < b);
-                   });
+  const int middle = MedianSplit(order, begin, end, centroids);
   const int left = Build(order, begin, middle, centroids);
   const int right = Build(order, middle, end, centroids);
   nodes_[index].left = left;

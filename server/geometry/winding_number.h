@@ -32,6 +32,10 @@
 
 namespace mpm {
 
+// w(p) by the exact sum over the triangles of `mesh` with three distinct in-range indices,
+// O(T), without building a hierarchy: for a few queries on a large mesh.
+double ExactWindingNumber(const TriMesh& mesh, const Vec3d& p);
+
 class WindingNumber {
  public:
   // Far-field opening criterion: expand a node when |p - c| > kFarFieldBeta * r (Barill: 2).
