@@ -5,6 +5,7 @@ find_package(assimp REQUIRED)
 add_library(mpm_geometry
   boundary_caps.cc
   mesh_header_check.cc
+  mesh_distance.cc
   mesh_loader.cc
   obj_vertices.cc
   off_reading.cc
