@@ -14,3 +14,8 @@ if(TARGET mpm_service)
   target_link_libraries(admission_bench PRIVATE mpm_service mpm_grpc mpm_options)
   target_include_directories(admission_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endif()
+
+# Mesh distance fields: build time, size, Sample cost and accuracy (bunny, icospheres).
+add_executable(sdf_bench sdf_bench.cc)
+target_link_libraries(sdf_bench PRIVATE mpm_geometry mpm_core mpm_options)
+target_include_directories(sdf_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
