@@ -5,17 +5,29 @@
 // rebuilt scene resuming a checkpoint bit for bit.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include "core/solver.h"
+#include "geometry/mesh_loader.h"
+#include "geometry/triangle_bvh.h"
+#include "geometry/winding_number.h"
 #include "scene/scene_builder.h"
+#include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
+#include "support/test_meshes.h"
 
 namespace mpm {
 namespace {
+
+std::string MeshDir() {
+  const char* env = std::getenv("MPM_MESH_DIR");
+  return env && *env ? env : "../shared/meshes";
+}
 
 SceneSetup Build(const std::string& json, std::vector<std::string>* warnings = nullptr) {
   v1::Scene scene;
@@ -23,7 +35,9 @@ SceneSetup Build(const std::string& json, std::vector<std::string>* warnings = n
   EXPECT_TRUE(parsed.ok()) << parsed.ToString();
   std::vector<std::string> w;
   SceneSetup setup;
-  const Status built = BuildScene(scene, SceneBuildOptions{}, &setup, warnings ? warnings : &w);
+  SceneBuildOptions options;
+  options.mesh_path = {MeshDir()};
+  const Status built = BuildScene(scene, options, &setup, warnings ? warnings : &w);
   EXPECT_TRUE(built.ok()) << built.ToString();
   return setup;
 }
@@ -176,13 +190,13 @@ TEST(ColliderSceneTest, SpinningStickyCylinderDragsMaterialAtOmegaR) {
 TEST(ColliderSceneTest, PlateOneCellThickHoldsBackAFluidColumn) {
   SceneSetup s = Build(R"({
     "domain": {"resolution": 32},
-    "time": {"frames": 60, "fixed": {"dt": 2e-4}},
+    "time": {"frames": 36, "fixed": {"dt": 2e-4}},
     "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.25, "y": 0.6, "z": 0.8}},
                  "transform": {"translation": {"x": 0.22, "y": 0.4, "z": 0.5}}}],
     "colliders": [{"name": "plate", "box": {"size": {"x": 0.03125, "y": 0.9, "z": 1.0}},
                    "transform": {"translation": {"x": 0.375, "y": 0.45, "z": 0.5}}}]
   })");
-  Simulate(&s, 60);  // 0.5 s: free, the column would reach x = 0.9
+  Simulate(&s, 36);  // 0.3 s: free, its front would cross the domain in 0.1 s
   float right = 0;
   for (const Vec3& x : s.state.particles.x) right = std::max(right, x.x());
   std::printf("plate: rightmost particle at x = %.4f, plate face at %.4f\n", right,
@@ -190,7 +204,107 @@ TEST(ColliderSceneTest, PlateOneCellThickHoldsBackAFluidColumn) {
   EXPECT_LT(right, 0.375f - 0.03125f / 2 + 0.5f / 32) << "a particle passed the plate";
 }
 
-const char* kMovingScene = R"({
+// Fluid poured onto the seed bunny as a mesh collider: at every frame, every particle the
+// bunny's winding number puts inside lies within 0.5 dx of its surface (exact distances to
+// the triangles, independent of the collider's own field).
+TEST(ColliderSceneTest, FluidPouredOnTheBunnyNeverSinksHalfACellIntoIt) {
+  const std::string bunny_path = MeshDir() + "/bunny.obj";
+  if (!std::filesystem::exists(bunny_path)) GTEST_SKIP() << "no " << bunny_path << " (MPM_MESH_DIR)";
+  const std::string json = R"({
+    "domain": {"resolution": 48},
+    "time": {"frames": 48, "cfl": {}},
+    "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.3, "y": 0.15, "z": 0.3}},
+                 "transform": {"translation": {"x": 0.5, "y": 0.62, "z": 0.5}}}],
+    "colliders": [{"name": "bunny", "mesh": {"path": "bunny.obj"},
+                   "transform": {"translation": {"x": 0.5, "y": 0.22, "z": 0.5}, "fit": {"size": 0.4}}}]
+  })";
+  SceneSetup s = Build(json);
+  v1::Scene scene;
+  ASSERT_TRUE(ParseSceneJson(json, "test", &scene).ok());
+  TriMesh raw;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(LoadMeshFile(bunny_path, MeshLoadLimits{}, &raw, &warnings).ok());
+  const TriMesh bunny = PlaceColliderMesh(scene.colliders(0), raw);
+  const WindingNumber winding(bunny);
+  const TriangleBvh nearest(bunny);
+  const double dx = s.model.dx;
+  Workspace ws;
+  double deepest = 0;
+  int wet_frames = 0;  // frames with particles within 2 dx of the bunny
+  for (int f = 0; f < 48; ++f) {
+    Simulate(&s, 1, &ws);
+    int near = 0;
+    for (const Vec3& x : s.state.particles.x) {
+      int t = -1;
+      const double d2 = nearest.NearestDistance2(x.cast<double>(), 4 * dx * dx, &t);
+      if (t < 0) continue;
+      ++near;
+      if (winding(x.cast<double>()) > 0.5) deepest = std::max(deepest, std::sqrt(d2));
+    }
+    wet_frames += near > 0;
+    ASSERT_LE(deepest, 0.5 * dx) << "frame " << f + 1;
+  }
+  std::printf("bunny obstacle: deepest particle %.3f dx inside over 48 frames, %d frames in contact\n",
+              deepest / dx, wet_frames);
+  EXPECT_GE(wet_frames, 20);  // the fluid did reach it
+}
+
+// An OBJ file of the box [lo, hi].
+std::string BoxObj(const Vec3d& lo, const Vec3d& hi) {
+  const TriMesh box = testing::Box(lo, hi);
+  std::string obj;
+  char line[128];
+  for (const Vec3d& v : box.vertices) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", v.x(), v.y(), v.z());
+    obj += line;
+  }
+  for (const auto& t : box.triangles) {
+    std::snprintf(line, sizeof line, "f %d %d %d\n", t(0) + 1, t(1) + 1, t(2) + 1);
+    obj += line;
+  }
+  return obj;
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::uint32_t n = (std::uint8_t(bytes[i]) << 16) |
+                            (i + 1 < bytes.size() ? std::uint8_t(bytes[i + 1]) << 8 : 0) |
+                            (i + 2 < bytes.size() ? std::uint8_t(bytes[i + 2]) : 0);
+    out += k[(n >> 18) & 63];
+    out += k[(n >> 12) & 63];
+    out += i + 1 < bytes.size() ? k[(n >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? k[n & 63] : '=';
+  }
+  return out;
+}
+
+TEST(ColliderSceneTest, MeshPlateOneCellThickHoldsBackAFluidColumn) {
+  // The plate of the analytic test above as an embedded mesh: its field's band and sign must
+  // not leak through 1 dx of solid.
+  const double dx = 1.0 / 32;
+  const std::string obj = BoxObj(Vec3d(0.375 - dx / 2, 0, 0), Vec3d(0.375 + dx / 2, 0.9, 1.0));
+  SceneSetup s = Build(R"({
+    "domain": {"resolution": 32},
+    "time": {"frames": 36, "fixed": {"dt": 2e-4}},
+    "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.25, "y": 0.6, "z": 0.8}},
+                 "transform": {"translation": {"x": 0.22, "y": 0.4, "z": 0.5}}}],
+    "colliders": [{"name": "plate", "mesh": {"format": "obj", "data": ")" + Base64(obj) + R"("}}]
+  })");
+  ASSERT_EQ(s.model.colliders.size(), 1u);
+  ASSERT_TRUE(s.model.colliders[0].distance);
+  Simulate(&s, 36);
+  float right = 0;
+  for (const Vec3& x : s.state.particles.x) right = std::max(right, x.x());
+  std::printf("mesh plate: rightmost particle at x = %.4f, plate face at %.4f\n", right,
+              0.375 - dx / 2);
+  EXPECT_LT(right, 0.375f - 0.03125f / 2 + 0.5f / 32) << "a particle passed the plate";
+}
+
+// Two objects, a keyframed box, a plane and a spinning mesh box (embedded OBJ).
+std::string MovingScene() {
+  return R"({
   "domain": {"resolution": 32},
   "time": {"frames": 12},
   "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.4, "y": 0.3, "z": 0.4}},
@@ -202,11 +316,15 @@ const char* kMovingScene = R"({
                  "behavior": "SLIP", "friction": 0.5,
                  "motion": {"keyframes": [{"time": 0},
                                           {"time": 0.1, "translation": {"y": 0.1}, "rotation_deg": {"y": 90}}]}},
-                {"name": "ramp", "plane": {"point": {"y": 0.1}, "normal": {"x": 0.3, "y": 1}}}]
+                {"name": "ramp", "plane": {"point": {"y": 0.1}, "normal": {"x": 0.3, "y": 1}}},
+                {"name": "stirrer", "mesh": {"format": "obj", "data": ")" +
+         Base64(BoxObj(Vec3d(0.62, 0.1, 0.45), Vec3d(0.68, 0.4, 0.55))) + R"("},
+                 "behavior": "STICKY", "motion": {"angular_velocity": {"y": 4}}}]
 })";
+}
 
 TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
-  SceneSetup one = Build(kMovingScene), two = Build(kMovingScene);
+  SceneSetup one = Build(MovingScene()), two = Build(MovingScene());
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   Simulate(&one, 12);
@@ -222,11 +340,11 @@ TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
 
 TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
   // What recovery does: the model from the scene again, the state from the checkpoint.
-  SceneSetup straight = Build(kMovingScene);
+  SceneSetup straight = Build(MovingScene());
   Simulate(&straight, 5);
   const State checkpoint = straight.state;
   Simulate(&straight, 7);
-  SceneSetup resumed = Build(kMovingScene);
+  SceneSetup resumed = Build(MovingScene());
   resumed.state = checkpoint;
   Simulate(&resumed, 7);
   ASSERT_EQ(resumed.state.particles.size(), straight.state.particles.size());
