@@ -53,8 +53,11 @@ Motion MotionAt(const ColliderMotion& m, double t) {
   return out;
 }
 
-// Signed distance and outward normal in the shape frame.
+// Signed distance and outward normal in the shape frame; a null n: the distance only (the
+// analytic shapes' normals cost next to nothing, a mesh field's gradient does).
 Real ShapeDistance(const Collider& c, const Vec3& y, Vec3* n) {
+  Vec3 unused;
+  if (!n && c.shape != ColliderShape::kMesh) n = &unused;
   switch (c.shape) {
     case ColliderShape::kPlane:
       *n = c.normal;
@@ -98,6 +101,7 @@ Real ShapeDistance(const Collider& c, const Vec3& y, Vec3* n) {
       return qa;
     }
     case ColliderShape::kMesh: {
+      if (!n) return c.distance->Sample(y, nullptr);
       Vec3 g;
       const Real phi = c.distance->Sample(y, &g);
       const Real len = g.norm();
@@ -143,10 +147,26 @@ ColliderPose PoseAt(const Collider& collider, double t) {
 Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const Vec3& x,
                       Vec3* normal) {
   const Vec3 y = pose.to_shape * x + pose.shape_offset;
+  if (!normal) return ShapeDistance(collider, y, nullptr);
   Vec3 n;
   const Real phi = ShapeDistance(collider, y, &n);
   *normal = pose.to_shape.transpose() * n;
   return phi;
+}
+
+bool ColliderMayTouch(const Collider& collider, const ColliderPose& pose,
+                      const Eigen::AlignedBox<Real, 3>& box) {
+  if (!pose.bounds.intersects(box)) return false;
+  if (collider.shape == ColliderShape::kMesh) {
+    Eigen::AlignedBox<Real, 3> local;
+    for (int i = 0; i < 8; ++i)
+      local.extend(pose.to_shape * box.corner(Eigen::AlignedBox<Real, 3>::CornerType(i)) +
+                   pose.shape_offset);
+    return !collider.distance->AllOutside(local);
+  }
+  Vec3 n;
+  const Real reach = Real(0.5) * box.sizes().norm() * Real(1.0001);
+  return ColliderDistance(collider, pose, box.center(), &n) <= reach;
 }
 
 void PosesAt(const std::vector<Collider>& colliders, double t, double dt, ColliderPoses* poses) {

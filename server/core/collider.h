@@ -72,10 +72,18 @@ struct Collider {
 ColliderPose PoseAt(const Collider& collider, double t);
 
 // Signed distance (m, negative inside) from world point x to the collider at `pose`, and the
-// outward unit normal there (world axes) in *normal. Inside a mesh, farther than its band from
-// the surface, the normal is zero (no direction is known: contact then moves with it).
+// outward unit normal there (world axes) in *normal (null: not wanted, cheaper). Inside a
+// mesh, farther than its band from the surface, the normal is zero (no direction is known:
+// contact then moves with it).
 Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const Vec3& x,
-                      Vec3* normal);
+                      Vec3* normal = nullptr);
+
+// False when no point of `box` (m, world) can be inside the collider at `pose` (signed
+// distance <= 0): the box misses its bounds, or its centre is farther from the shape than the
+// box's half-diagonal (analytic shapes: exact distances), or the box meets only the mesh
+// field's kOutside bricks. True otherwise (then test each point).
+bool ColliderMayTouch(const Collider& collider, const ColliderPose& pose,
+                      const Eigen::AlignedBox<Real, 3>& box);
 
 // Poses of every collider of a substep: during the grid update (at the substep's start) and at
 // its end (where the particles are projected out of them).

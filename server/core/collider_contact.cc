@@ -8,7 +8,7 @@ void CollideBlock(const std::vector<Collider>& colliders, const std::vector<Coll
   const Eigen::AlignedBox<Real, 3> box(lo, lo + Vec3::Constant(Real(kBlockWidth - 1) * dx));
   for (std::size_t c = 0; c < colliders.size(); ++c) {
     const ColliderPose& pose = poses[c];
-    if (!pose.bounds.intersects(box)) continue;
+    if (!ColliderMayTouch(colliders[c], pose, box)) continue;
     const Collider& collider = colliders[c];
     const bool sticky = collider.contact.behavior == WallBehavior::kSticky;
     for (int i = 0; i < kBlockWidth; ++i)
@@ -17,9 +17,10 @@ void CollideBlock(const std::vector<Collider>& colliders, const std::vector<Coll
           GridNode& node = nodes[NodeInBlock(i, j, k)];
           if (!(node.m > 0)) continue;
           const Vec3 x = lo + Vec3(Real(i), Real(j), Real(k)) * dx;
-          Vec3 n;
-          const Real phi = ColliderDistance(collider, pose, x, &n);
+          const Real phi = ColliderDistance(collider, pose, x);
           if (!(phi < 0 || (sticky && phi <= 0))) continue;
+          Vec3 n;
+          ColliderDistance(collider, pose, x, &n);
           const Vec3 vc = pose.VelocityAt(x);
           Vec3 v_rel = Eigen::Map<Vec3>(node.v) - vc;
           ApplyContact(collider.contact, n, &v_rel);
@@ -28,14 +29,25 @@ void CollideBlock(const std::vector<Collider>& colliders, const std::vector<Coll
   }
 }
 
+std::uint64_t NearColliders(const std::vector<Collider>& colliders,
+                            const std::vector<ColliderPose>& poses,
+                            const Eigen::AlignedBox<Real, 3>& box) {
+  std::uint64_t near = 0;
+  for (std::size_t c = 0; c < colliders.size(); ++c)
+    if (c >= 64 || ColliderMayTouch(colliders[c], poses[c], box)) near |= std::uint64_t(1) << (c & 63);
+  return near;
+}
+
 void ProjectOutOfColliders(const std::vector<Collider>& colliders,
-                           const std::vector<ColliderPose>& poses, Vec3* x, Vec3* v) {
+                           const std::vector<ColliderPose>& poses, std::uint64_t near, Vec3* x,
+                           Vec3* v) {
   for (std::size_t c = 0; c < colliders.size(); ++c) {
+    if (c < 64 && !((near >> c) & 1)) continue;
     const ColliderPose& pose = poses[c];
     if (!pose.bounds.contains(*x)) continue;
+    if (!(ColliderDistance(colliders[c], pose, *x) < 0)) continue;
     Vec3 n;
     const Real phi = ColliderDistance(colliders[c], pose, *x, &n);
-    if (!(phi < 0)) continue;
     *x -= phi * n;  // onto the surface (a zero n, deep inside a mesh, leaves x)
     const Vec3 vc = pose.VelocityAt(*x);
     Vec3 v_rel = *v - vc;

@@ -2,6 +2,7 @@
 // and the particle-level projection after G2P.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/collider.h"
@@ -17,10 +18,18 @@ namespace mpm {
 void CollideBlock(const std::vector<Collider>& colliders, const std::vector<ColliderPose>& poses,
                   Real dx, const Vec3i& block, GridNode* nodes);
 
+// Bit c set when collider c may hold a point of `box` (ColliderMayTouch); colliders from the
+// 64th on always count as near.
+std::uint64_t NearColliders(const std::vector<Collider>& colliders,
+                            const std::vector<ColliderPose>& poses,
+                            const Eigen::AlignedBox<Real, 3>& box);
+
 // Moves the particle at *x (m) that ended a substep inside a collider back onto its surface
-// (along the outward normal by the depth), colliders in scene order, and removes from *v the
-// part of its velocity relative to the collider that points into it (all of it for kSticky).
+// (along the outward normal by the depth), colliders in scene order (those of `near` only,
+// NearColliders of a box holding x), and removes from *v the part of its velocity relative to
+// the collider that points into it (all of it for kSticky).
 void ProjectOutOfColliders(const std::vector<Collider>& colliders,
-                           const std::vector<ColliderPose>& poses, Vec3* x, Vec3* v);
+                           const std::vector<ColliderPose>& poses, std::uint64_t near, Vec3* x,
+                           Vec3* v);
 
 }  // namespace mpm

@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "core/types.h"
 
 namespace mpm {
@@ -37,7 +39,12 @@ struct DistanceGrid {
   // phi at p by trilinear interpolation of the 8 surrounding lattice points, and its gradient
   // (that of the interpolant; not normalised) in *gradient. Outside the lattice: +band and a
   // zero gradient (the lattice covers the shape and its band, so nothing is in contact there).
+  // A null `gradient` skips it.
   Real Sample(const Vec3& p, Vec3* gradient) const;
+  // True when every point of `box` (m, the field's frame) samples +band: all lattice points
+  // whose interpolation reaches into it lie in kOutside bricks or off the lattice. Exact (it
+  // reads the bricks, not distances), a few brick lookups for a box of a few cells.
+  bool AllOutside(const Eigen::AlignedBox<Real, 3>& box) const;
   // Bytes held by the two arrays.
   std::size_t bytes() const {
     return brick_index.capacity() * sizeof(std::int32_t) + values.capacity() * sizeof(float);

@@ -203,6 +203,19 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
       CopyRows<kBlockWidth>(src, ni, nj, &local[i0][j0][0]);
   }
 
+  // Colliders this block's particles may end inside: their stencil bases lie in the block, so
+  // they start within [4 c + 0.5, 4 c + 4.5) cells and move at most runaway_cells (a faster
+  // one fails the substep).
+  std::uint64_t near_colliders = 0;
+  if (colliders) {
+    const Vec3 lo_block = (pb.coord * kBlockWidth).cast<Real>() * dx;
+    const Real margin = (model.runaway_cells + Real(0.5)) * dx;
+    const Eigen::AlignedBox<Real, 3> reach(
+        lo_block - Vec3::Constant(margin - dx),
+        lo_block + Vec3::Constant(Real(kBlockWidth) * dx + margin));
+    near_colliders = NearColliders(model.colliders, colliders->end, reach);
+  }
+
   for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
     const std::uint32_t p = order[oi];
     const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
@@ -237,7 +250,8 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     ps.v[p] = vp;
     ps.c[p] = c;
     Vec3 x = ps.x[p] + dt * vp;
-    if (colliders) ProjectOutOfColliders(model.colliders, colliders->end, &x, &ps.v[p]);
+    if (near_colliders)
+      ProjectOutOfColliders(model.colliders, colliders->end, near_colliders, &x, &ps.v[p]);
     ps.x[p] = x.cwiseMax(lo).cwiseMin(hi);
     if (model.materials[ps.material[p]].type == MaterialType::kFluid)
       ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
