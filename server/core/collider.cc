@@ -111,6 +111,17 @@ Real ShapeDistance(const Collider& c, const Vec3& y, Vec3* n) {
 
 }  // namespace
 
+const char* ColliderShapeName(ColliderShape shape) {
+  switch (shape) {
+    case ColliderShape::kPlane: return "plane";
+    case ColliderShape::kBox: return "box";
+    case ColliderShape::kSphere: return "sphere";
+    case ColliderShape::kCylinder: return "cylinder";
+    case ColliderShape::kMesh: return "mesh";
+  }
+  return "unknown";
+}
+
 ColliderPose PoseAt(const Collider& collider, double t) {
   const Motion m = MotionAt(collider.motion, t);
   const Eigen::Matrix3d r = m.r.toRotationMatrix();

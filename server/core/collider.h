@@ -26,6 +26,10 @@ namespace mpm {
 
 enum class ColliderShape : std::uint8_t { kPlane = 0, kBox, kSphere, kCylinder, kMesh };
 
+// "plane", "box", "sphere", "cylinder" or "mesh": the scene's name of the shape (the oneof
+// field of mpm.v1.Collider), as sessions and export manifests list it.
+const char* ColliderShapeName(ColliderShape shape);
+
 // One key of a keyframed motion: d and R at `time`.
 struct ColliderKey {
   double time = 0;                                       // s

@@ -1,6 +1,6 @@
 // One produced frame as the session layer keeps it: particle data in the scene's original
 // particle order (Particles::id), so row p is the same particle in every frame, plus one
-// surface mesh per object. Immutable once published (shared as shared_ptr<const Frame>).
+// surface mesh per object and the surface of each collider shown in frames. Immutable once published (shared as shared_ptr<const Frame>).
 #pragma once
 
 #include <array>
@@ -21,6 +21,9 @@ struct Frame {
   std::vector<std::uint16_t> material;     // N, or empty
   std::vector<std::uint16_t> object;       // N, or empty
   std::vector<SurfaceMesh> meshes;         // one per object, or empty (no meshing)
+  // The surface of each collider whose output_mesh is set, in scene order, at `time` (world
+  // coordinates, m; surface/collider_surface.h); empty without such colliders.
+  std::vector<SurfaceMesh> collider_meshes;
 
   // CRC-32 (zlib) of each array's bytes, computed once when the frame is built so that every
   // subscriber's FrameEnd checksum is a crc32_combine of these instead of a pass over the
@@ -28,6 +31,7 @@ struct Frame {
   struct Checksums {
     std::uint32_t positions = 0, velocities = 0, material = 0, object = 0;
     std::vector<std::array<std::uint32_t, 3>> meshes;  // vertices, normals, triangles
+    std::vector<std::array<std::uint32_t, 3>> collider_meshes;  // the same per collider mesh
   };
   Checksums checksums;
   bool checksummed = false;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "surface/collider_surface.h"
 #include "surface/mesher.h"
 
 namespace mpm {
@@ -22,6 +23,15 @@ FrameBuilder::FrameBuilder(const SceneSetup& scene)
     options.iso_level = output_.iso_level;
     options.smoothing_iterations = output_.mesh_smoothing;
     mesher_ = std::make_unique<Mesher>(scene.model.Extent(), options);
+  }
+  const Vec3d extent = scene.model.Extent().cast<double>();
+  for (std::size_t c = 0; c < scene.model.colliders.size(); ++c) {
+    if (c >= scene.collider_output.size() || !scene.collider_output[c]) continue;
+    const Collider& collider = scene.model.colliders[c];
+    SurfaceMesh rest;
+    if (collider.shape == ColliderShape::kMesh && c < scene.collider_meshes.size())
+      rest = MeshSurface(scene.collider_meshes[c].vertices, scene.collider_meshes[c].triangles);
+    colliders_.emplace_back(collider, extent, std::move(rest));
   }
 }
 
@@ -59,6 +69,8 @@ Status FrameBuilder::Build(const State& state, Frame* frame, const CancelFn& can
     if (Status s = mesher_->BuildGroups(p.x, p.object, object_count_, &frame->meshes, cancelled);
         !s.ok())
       return s;
+  frame->collider_meshes.resize(colliders_.size());
+  for (std::size_t c = 0; c < colliders_.size(); ++c) colliders_[c].At(state.time, &frame->collider_meshes[c]);
   frame->ComputeChecksums();
   return Status::Ok();
 }

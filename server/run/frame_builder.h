@@ -1,5 +1,6 @@
 // State -> Frame: copies particle data into the scene's original particle order and, when the
-// scene asks for it, builds one surface mesh per object. MATERIAL ids index the scene's
+// scene asks for it, builds one surface mesh per object; adds the surface of every collider
+// whose output_mesh is set, at the frame's time (tessellated once, placed per frame). MATERIAL ids index the scene's
 // distinct material names in order of first use by the objects. Keeps the mesher (and its buffers)
 // across frames.
 #pragma once
@@ -16,11 +17,13 @@
 
 namespace mpm {
 
+class ColliderSurface;
 class Mesher;
 
 class FrameBuilder {
  public:
-  // Keeps what it needs of `scene` (model extent, output settings, objects' materials).
+  // Keeps what it needs of `scene` (model extent, output settings, objects' materials, the
+  // shown colliders and their rest surfaces).
   explicit FrameBuilder(const SceneSetup& scene);
   ~FrameBuilder();
 
@@ -36,6 +39,7 @@ class FrameBuilder {
   // object order (the MATERIAL attribute; the export manifest's `materials`).
   std::vector<std::uint16_t> object_material_;
   std::unique_ptr<Mesher> mesher_;  // null without meshing
+  std::vector<ColliderSurface> colliders_;  // per collider with output_mesh, in scene order
 };
 
 }  // namespace mpm

@@ -343,6 +343,11 @@ Status SceneBuilder::Sample(SceneSetup* setup, std::vector<std::string>* warning
         !s.ok())
       return {s.code(), "colliders[" + std::to_string(i) + "].mesh: " + s.message()};
   }
+  // The meshes frames show; the others are no longer needed.
+  setup->collider_meshes.assign(collider_meshes_.size(), TriMesh{});
+  for (std::size_t i = 0; i < collider_meshes_.size(); ++i)
+    if (setup->collider_output[i]) setup->collider_meshes[i] = std::move(collider_meshes_[i]);
+  collider_meshes_.clear();
 
   std::size_t total = 0;
   for (int i = 0; i < scene_.objects_size(); ++i) {

@@ -9,6 +9,7 @@
 #include "core/model.h"
 #include "core/scene_defaults.h"
 #include "core/state.h"
+#include "geometry/tri_mesh.h"
 
 namespace mpm {
 
@@ -27,6 +28,9 @@ struct SceneSetup {
   std::vector<std::string> object_materials;  // material name per object
   std::vector<std::string> collider_names;    // per model.colliders entry
   std::vector<bool> collider_output;          // per collider: its surface goes out with frames
+  // Per collider: a mesh collider's placed mesh (world coordinates at time 0, its shape frame)
+  // when its surface goes out with frames; empty otherwise (and in a plan). What frames show.
+  std::vector<TriMesh> collider_meshes;
   std::int64_t frames = defaults::kFrames;
   OutputSettings output;
 };

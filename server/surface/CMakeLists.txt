@@ -1,5 +1,6 @@
 # mpm_surface: particle density splat + marching cubes -> SurfaceMesh. Depends on mpm_core only.
 add_library(mpm_surface
+  collider_surface.cc
   density_field.cc
   marching_cubes.cc
   mc_tables.cc
