@@ -22,4 +22,21 @@ std::vector<SceneObject> DescribeObjects(const SceneSetup& setup) {
   return objects;
 }
 
+std::vector<SceneCollider> DescribeColliders(const SceneSetup& setup) {
+  std::vector<SceneCollider> colliders(setup.collider_names.size());
+  for (std::size_t c = 0; c < colliders.size(); ++c) {
+    colliders[c].name = setup.collider_names[c];
+    if (c < setup.model.colliders.size()) colliders[c].shape = ColliderShapeName(setup.model.colliders[c].shape);
+    colliders[c].output_mesh = c >= setup.collider_output.size() || setup.collider_output[c];
+  }
+  return colliders;
+}
+
+std::vector<std::string> ShownColliderNames(const std::vector<SceneCollider>& colliders) {
+  std::vector<std::string> names;
+  for (const SceneCollider& c : colliders)
+    if (c.output_mesh) names.push_back(c.name);
+  return names;
+}
+
 }  // namespace mpm

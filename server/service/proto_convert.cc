@@ -71,6 +71,12 @@ void ToProto(const SessionInfo& info, v1::Session* out) {
   if (info.material) out->add_attributes(v1::Output::MATERIAL);
   if (info.object) out->add_attributes(v1::Output::OBJECT);
   for (const std::string& w : info.warnings) out->add_warnings(w);
+  for (const SceneCollider& c : info.colliders) {
+    v1::ColliderInfo* col = out->add_colliders();
+    col->set_name(c.name);
+    col->set_shape(c.shape);
+    col->set_output_mesh(c.output_mesh);
+  }
 }
 
 Status FromProto(const v1::FrameContent& content, bool content_set, FrameContentSpec* spec) {
@@ -78,6 +84,7 @@ Status FromProto(const v1::FrameContent& content, bool content_set, FrameContent
   if (!content_set) return Status::Ok();
   spec->particles = content.particles();
   spec->meshes = content.meshes();
+  spec->colliders = content.colliders();
   Problems p;
   for (int i = 0; i < content.attributes_size(); ++i) {
     const std::string field = "content.attributes[" + std::to_string(i) + "]";
@@ -91,7 +98,8 @@ Status FromProto(const v1::FrameContent& content, bool content_set, FrameContent
   CheckEnum<v1::PositionEncoding>(&p, "content.position_encoding", content.position_encoding());
   spec->encoding =
       content.position_encoding() == v1::UINT16 ? PositionEncoding::kUint16 : PositionEncoding::kFloat32;
-  p.Check(spec->particles || spec->meshes, "content", "asks for neither particles nor meshes");
+  p.Check(spec->particles || spec->meshes || spec->colliders, "content",
+          "asks for neither particles nor meshes");
   return p.ToStatus();
 }
 

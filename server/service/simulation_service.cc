@@ -27,12 +27,17 @@ constexpr auto kPollInterval = std::chrono::milliseconds(250);  // cancellation 
 // The status of calls refused or ended while draining: the text of a shutdown cancel.
 const Status kDraining{StatusCode::kUnavailable, CancelReasonText(CancelReason::kShutdown)};
 
-// Frame headers name the session's objects and their materials (PlanFrame leaves them empty).
-void NameObjects(const SessionInfo& info, FrameHeader* header) {
+// Frame headers name the session's objects and their materials, and the colliders whose
+// surfaces they carry (PlanFrame leaves them empty): `frame`'s, when `spec` asks for them.
+void NameObjects(const SessionInfo& info, const FrameContentSpec& spec, const Frame& frame,
+                 FrameHeader* header) {
   for (const SceneObject& o : info.objects) {
     header->object_names.push_back(o.name);
     header->object_materials.push_back(o.material);
   }
+  if (!spec.colliders) return;
+  header->collider_names = ShownColliderNames(info.colliders);
+  header->collider_names.resize(std::min(header->collider_names.size(), frame.collider_meshes.size()));
 }
 
 // Runs `body` as the handler of `method`: authenticates, converts exceptions to INTERNAL,
@@ -397,7 +402,7 @@ Status SimulationService::Stream(grpc::ServerContext* context, const std::string
     std::shared_ptr<const Frame> frame;
     if (Status s = sessions_->GetFrame(owner, id, index, &frame); !s.ok()) return s;
     if (Status s = PlanFrame(*frame, spec, info.domain_extent, &layout, &pieces); !s.ok()) return s;
-    NameObjects(info, &layout.header);
+    NameObjects(info, spec, *frame, &layout.header);
     ToProto(layout.header, header.mutable_header());
     if (!writer->Write(header)) return CancelledError("client went away");
     const std::uint64_t total = layout.header.total_bytes;
@@ -444,7 +449,7 @@ grpc::Status SimulationService::GetFrame(grpc::ServerContext* context,
                     "frame " + std::to_string(request->frame()) + " is " + std::to_string(total) +
                         " bytes, too large for one message (--max-message-bytes " +
                         std::to_string(options_.max_message_bytes) + "); use StreamFrames");
-    NameObjects(info, &layout.header);
+    NameObjects(info, spec, *frame, &layout.header);
     ToProto(layout.header, response->mutable_header());
     std::string* bytes = response->mutable_data();
     bytes->resize(total);

@@ -61,6 +61,8 @@ class BlobReader {
     return true;
   }
   bool GetString(std::string* s);
+  // Whether every byte has been read (for fields a newer writer appends).
+  bool AtEnd() const { return pos_ == end_; }
   // OK if every byte was consumed; DATA_LOSS otherwise (or after a failed Get).
   Status Done(bool ok) const;
 

@@ -53,6 +53,7 @@ struct SessionInfo {
   Clock::time_point start_time{}, end_time{};  // epoch = not yet
   std::int64_t particle_count = 0;
   std::vector<SceneObject> objects;  // DescribeObjects of the session's scene (particles: once built)
+  std::vector<SceneCollider> colliders;  // DescribeColliders of the session's scene
   std::vector<std::string> warnings;  // the scene's non-fatal notes (admission, then sampling)
   std::int64_t oldest_frame = -1, newest_frame = -1;
   Eigen::Vector3d domain_extent = Eigen::Vector3d::Zero();

@@ -64,6 +64,7 @@ void DescribeSetup(const SceneSetup& setup, SessionInfo* info) {
   info->material = setup.output.material;
   info->object = setup.output.object;
   info->objects = DescribeObjects(setup);
+  info->colliders = DescribeColliders(setup);
 }
 
 void AddWarnings(SessionInfo* info, const std::vector<std::string>& warnings) {

@@ -126,6 +126,7 @@ Status PlanFrame(const Frame& frame, const FrameContentSpec& spec, const Eigen::
   h.total_bytes = 0;
   h.object_names.clear();
   h.object_materials.clear();
+  h.collider_names.clear();
   out->bytes.clear();
   out->crc32 = 0;
   pieces->clear();
@@ -155,19 +156,25 @@ Status PlanFrame(const Frame& frame, const FrameContentSpec& spec, const Eigen::
       Add(SectionKind::kObject, DType::kUint16, n, 1, -1, frame.object.data(), out, pieces,
           crc(frame.checksums.object));
   }
-  if (spec.meshes) {
-    for (std::size_t o = 0; o < frame.meshes.size(); ++o) {
-      const SurfaceMesh& m = frame.meshes[o];
+  // Vertices, normals and triangles of each mesh of a group, from `first` on.
+  const auto add_meshes = [&](const std::vector<SurfaceMesh>& meshes,
+                              const std::vector<std::array<std::uint32_t, 3>>* crcs, SectionKind first) {
+    const auto kind = [&](int k) { return static_cast<SectionKind>(static_cast<int>(first) + k); };
+    for (std::size_t o = 0; o < meshes.size(); ++o) {
+      const SurfaceMesh& m = meshes[o];
       const auto obj = static_cast<std::int32_t>(o);
-      const bool known = c && o < c->meshes.size();
-      Add(SectionKind::kMeshVertices, DType::kFloat32, m.vertices.size(), 3, obj,
-          m.vertices.data(), out, pieces, known ? &c->meshes[o][0] : nullptr);
-      Add(SectionKind::kMeshNormals, DType::kFloat32, m.normals.size(), 3, obj, m.normals.data(),
-          out, pieces, known ? &c->meshes[o][1] : nullptr);
-      Add(SectionKind::kMeshTriangles, DType::kUint32, m.triangles.size(), 3, obj,
-          m.triangles.data(), out, pieces, known ? &c->meshes[o][2] : nullptr);
+      const std::array<std::uint32_t, 3>* known = crcs && o < crcs->size() ? &(*crcs)[o] : nullptr;
+      Add(kind(0), DType::kFloat32, m.vertices.size(), 3, obj, m.vertices.data(), out, pieces,
+          known ? &(*known)[0] : nullptr);
+      Add(kind(1), DType::kFloat32, m.normals.size(), 3, obj, m.normals.data(), out, pieces,
+          known ? &(*known)[1] : nullptr);
+      Add(kind(2), DType::kUint32, m.triangles.size(), 3, obj, m.triangles.data(), out, pieces,
+          known ? &(*known)[2] : nullptr);
     }
-  }
+  };
+  if (spec.meshes) add_meshes(frame.meshes, c ? &c->meshes : nullptr, SectionKind::kMeshVertices);
+  if (spec.colliders)
+    add_meshes(frame.collider_meshes, c ? &c->collider_meshes : nullptr, SectionKind::kColliderVertices);
   // The whole checksum from the pieces' own, when each has one.
   out->crc32_known = std::all_of(pieces->begin(), pieces->end(), [](const FramePiece& p) { return p.has_crc32; });
   if (out->crc32_known)
@@ -214,6 +221,19 @@ void CopySection(const SectionLayout& s, std::string_view data, std::vector<T>* 
     std::memcpy(static_cast<void*>(out->data()), data.data() + s.offset, out->size() * sizeof(T));
 }
 
+// Copies mesh section `s` (of a group whose vertices' kind is `first`: then normals, then
+// triangles) into mesh s.object of `count` *meshes; false for an index outside them.
+bool CopyMeshSection(const SectionLayout& s, std::string_view data, SectionKind first, std::size_t count,
+                     std::vector<SurfaceMesh>* meshes) {
+  if (s.object < 0 || static_cast<std::size_t>(s.object) >= count) return false;
+  if (meshes->size() < count) meshes->resize(count);
+  SurfaceMesh& m = (*meshes)[s.object];
+  const int k = static_cast<int>(s.kind) - static_cast<int>(first);
+  if (k == 0) CopySection(s, data, &m.vertices);
+  else if (k == 1) CopySection(s, data, &m.normals);
+  else CopySection(s, data, &m.triangles);
+  return true;
+}
 
 }  // namespace
 
@@ -222,6 +242,7 @@ Status DecodeFrame(const FrameHeader& header, std::string_view data, Frame* fram
   frame->index = header.index;
   frame->time = header.time;
   const std::size_t objects = header.object_names.size();
+  const std::size_t colliders = header.collider_names.size();
   for (const SectionLayout& s : header.sections) {
     if (s.offset > data.size() || s.length > data.size() - s.offset)  // no overflow of the sum
       return FrameDataLoss(header, "section past the data");
@@ -242,16 +263,16 @@ Status DecodeFrame(const FrameHeader& header, std::string_view data, Frame* fram
       case SectionKind::kObject: CopySection(s, data, &frame->object); break;
       case SectionKind::kMeshVertices:
       case SectionKind::kMeshNormals:
-      case SectionKind::kMeshTriangles: {
-        if (s.object < 0 || static_cast<std::size_t>(s.object) >= objects)
+      case SectionKind::kMeshTriangles:
+        if (!CopyMeshSection(s, data, SectionKind::kMeshVertices, objects, &frame->meshes))
           return FrameDataLoss(header, "mesh section of unknown object " + std::to_string(s.object));
-        if (frame->meshes.size() < objects) frame->meshes.resize(objects);
-        SurfaceMesh& m = frame->meshes[s.object];
-        if (s.kind == SectionKind::kMeshVertices) CopySection(s, data, &m.vertices);
-        else if (s.kind == SectionKind::kMeshNormals) CopySection(s, data, &m.normals);
-        else CopySection(s, data, &m.triangles);
         break;
-      }
+      case SectionKind::kColliderVertices:
+      case SectionKind::kColliderNormals:
+      case SectionKind::kColliderTriangles:
+        if (!CopyMeshSection(s, data, SectionKind::kColliderVertices, colliders, &frame->collider_meshes))
+          return FrameDataLoss(header, "collider section of unknown collider " + std::to_string(s.object));
+        break;
       default:
         break;  // a newer daemon's section: skip
     }

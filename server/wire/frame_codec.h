@@ -4,8 +4,9 @@
 // The data is the concatenation of sections, little-endian, in this order: POSITIONS
 // (N x 3 float32, or uint16 quantised over [0, extent]), VELOCITIES (N x 3 float32),
 // MATERIAL (N uint16), OBJECT (N uint16), then per object o: MESH_VERTICES (V x 3 float32),
-// MESH_NORMALS (V x 3 float32), MESH_TRIANGLES (T x 3 uint32). Sections not asked for are
-// absent. The checksum is zlib's CRC-32 of all data bytes.
+// MESH_NORMALS (V x 3 float32), MESH_TRIANGLES (T x 3 uint32), then the same per collider
+// surface c (COLLIDER_VERTICES, COLLIDER_NORMALS, COLLIDER_TRIANGLES with object = c). Sections
+// not asked for are absent. The checksum is zlib's CRC-32 of all data bytes.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +27,7 @@ struct FrameContentSpec {
   bool particles = true;
   bool velocity = false, material = false, object = false;
   bool meshes = false;
+  bool colliders = false;  // the frame's collider surfaces, however many (none is no error)
   PositionEncoding encoding = PositionEncoding::kFloat32;
 };
 
@@ -77,8 +79,10 @@ inline float DequantizeCoordinate(std::uint16_t q, double scale) {
 // Unpacks a frame's data (verified: wire/frame_assembler.h checks size and CRC-32) as `header`
 // describes it into *frame (replaced): index, time, the particle arrays present, uint16
 // positions dequantised (DequantizeCoordinate), and one mesh per object (header.object_names)
-// when mesh sections are present. Sections of kinds not listed in SectionKind are skipped.
-// DATA_LOSS for a section past the end of `data` or a mesh section of an unknown object.
+// when mesh sections are present, and one collider surface per header.collider_names when
+// collider sections are. Sections of kinds not listed in SectionKind are skipped.
+// DATA_LOSS for a section past the end of `data`, a mesh section of an unknown object or a
+// collider section of an unknown collider.
 Status DecodeFrame(const FrameHeader& header, std::string_view data, Frame* frame);
 
 }  // namespace mpm

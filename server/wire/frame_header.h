@@ -22,6 +22,7 @@ enum class PositionEncoding { kFloat32 = 1, kUint16 = 2 };
 enum class SectionKind {
   kPositions = 1, kVelocities = 2, kMaterial = 3, kObject = 4,
   kMeshVertices = 5, kMeshNormals = 6, kMeshTriangles = 7,
+  kColliderVertices = 8, kColliderNormals = 9, kColliderTriangles = 10,
 };
 enum class DType { kFloat32 = 1, kUint16 = 2, kUint32 = 3 };
 
@@ -35,7 +36,8 @@ struct SectionLayout {
   std::uint64_t offset = 0, length = 0;  // bytes; length = count * components * DTypeSize
   std::uint64_t count = 0;               // rows: particles, vertices or triangles
   std::uint32_t components = 1;          // 3 or 1
-  std::int32_t object = -1;              // mesh sections: object index; -1 otherwise
+  std::int32_t object = -1;              // mesh sections: object index; collider sections:
+                                         // collider index (collider_names); -1 otherwise
 
   bool operator==(const SectionLayout&) const = default;
 };
@@ -51,6 +53,9 @@ struct FrameHeader {
   // The session's objects and their material names, in object-id order. Mesh sections index
   // them. The encoder leaves them empty (it sees a Frame only); the service fills them.
   std::vector<std::string> object_names, object_materials;
+  // The colliders whose surfaces the frame carries; collider sections index them. Filled by
+  // the service as the object names.
+  std::vector<std::string> collider_names;
 
   bool operator==(const FrameHeader&) const = default;
 };

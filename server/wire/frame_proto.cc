@@ -27,6 +27,7 @@ void ToProto(const FrameHeader& header, v1::FrameHeader* out) {
   out->set_total_bytes(header.total_bytes);
   for (const std::string& name : header.object_names) out->add_object_names(name);
   for (const std::string& material : header.object_materials) out->add_object_materials(material);
+  for (const std::string& name : header.collider_names) out->add_collider_names(name);
 }
 
 void FromProto(const v1::FrameHeader& header, FrameHeader* out) {
@@ -43,6 +44,7 @@ void FromProto(const v1::FrameHeader& header, FrameHeader* out) {
   out->total_bytes = header.total_bytes();
   out->object_names.assign(header.object_names().begin(), header.object_names().end());
   out->object_materials.assign(header.object_materials().begin(), header.object_materials().end());
+  out->collider_names.assign(header.collider_names().begin(), header.collider_names().end());
 }
 
 void ToProto(const FrameEnd& end, v1::FrameEnd* out) {

@@ -12,6 +12,7 @@
 #include "core/solver.h"
 #include "run/frame_builder.h"
 #include "scene/scene_builder.h"
+#include "session/blob.h"
 #include "session/checkpoint.h"
 #include "session/frame_file.h"
 #include "support/test_scenes.h"
@@ -75,6 +76,34 @@ TEST(FrameFileTest, RoundTripIsExactAndCorruptionIsCaught) {
   }
   for (std::size_t n : {std::size_t(0), std::size_t(10), bytes.size() / 2, bytes.size() - 1})
     EXPECT_EQ(DecodeFrameFile(bytes.substr(0, n), "f", &back).code(), StatusCode::kDataLoss);
+}
+
+TEST(FrameFileTest, CollidersRoundTripAndFilesWithoutThemStillRead) {
+  Frame frame;
+  frame.index = 4;
+  frame.positions = {0.1f, 0.2f, 0.3f};
+  frame.collider_meshes.resize(2);
+  frame.collider_meshes[1].vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  frame.collider_meshes[1].normals.assign(3, Eigen::Vector3f(0, 0, 1));
+  frame.collider_meshes[1].triangles = {{0, 1, 2}};
+  Frame back;
+  ASSERT_TRUE(DecodeFrameFile(EncodeFrameFile(frame), "f", &back).ok());
+  ASSERT_EQ(back.collider_meshes.size(), 2u);
+  EXPECT_TRUE(back.collider_meshes[0].vertices.empty());
+  EXPECT_EQ(back.collider_meshes[1].vertices, frame.collider_meshes[1].vertices);
+  EXPECT_EQ(back.collider_meshes[1].normals, frame.collider_meshes[1].normals);
+  EXPECT_EQ(back.collider_meshes[1].triangles, frame.collider_meshes[1].triangles);
+  // A file written before colliders: the same fields up to the object meshes.
+  BlobWriter w("MPMFRAME", 1);
+  w.Put(frame.index);
+  w.Put(frame.time);
+  w.Put(frame.substeps);
+  w.PutArray(frame.positions);
+  for (int empty = 0; empty < 3; ++empty) w.PutArray(std::vector<float>{});
+  w.Put<std::uint64_t>(0);  // object meshes
+  ASSERT_TRUE(DecodeFrameFile(w.Finish(), "old", &back).ok());
+  EXPECT_EQ(back.positions, frame.positions);
+  EXPECT_TRUE(back.collider_meshes.empty());
 }
 
 TEST(CheckpointTest, ResumedRunEqualsUninterruptedRunBitForBit) {

@@ -51,11 +51,15 @@ inline void ExpectSameFrame(const Frame& got, const Frame& want) {
   EXPECT_TRUE(SameBits(got.velocities, want.velocities)) << got.velocities.size() << " velocities";
   EXPECT_TRUE(SameBits(got.material, want.material)) << got.material.size() << " material ids";
   EXPECT_TRUE(SameBits(got.object, want.object)) << got.object.size() << " object ids";
-  ASSERT_EQ(got.meshes.size(), want.meshes.size());
-  for (std::size_t m = 0; m < want.meshes.size(); ++m) {
-    EXPECT_TRUE(SameBits(got.meshes[m].vertices, want.meshes[m].vertices)) << "mesh " << m;
-    EXPECT_TRUE(SameBits(got.meshes[m].normals, want.meshes[m].normals)) << "mesh " << m;
-    EXPECT_TRUE(SameBits(got.meshes[m].triangles, want.meshes[m].triangles)) << "mesh " << m;
+  for (const auto group : {&Frame::meshes, &Frame::collider_meshes}) {
+    const char* what = group == &Frame::meshes ? "mesh " : "collider mesh ";
+    const std::vector<SurfaceMesh>&g = got.*group, &w = want.*group;
+    ASSERT_EQ(g.size(), w.size()) << what;
+    for (std::size_t m = 0; m < w.size(); ++m) {
+      EXPECT_TRUE(SameBits(g[m].vertices, w[m].vertices)) << what << m;
+      EXPECT_TRUE(SameBits(g[m].normals, w[m].normals)) << what << m;
+      EXPECT_TRUE(SameBits(g[m].triangles, w[m].triangles)) << what << m;
+    }
   }
 }
 

@@ -1,6 +1,6 @@
 // Encode -> decode gives the frame back: every section kind bit for bit (float32 positions,
 // velocities, material and object ids, meshes with vertices, normals and triangles per
-// object), uint16 positions within half a quantisation step (exact on the lattice), empty
+// object and per collider), uint16 positions within half a quantisation step (exact on the lattice), empty
 // frames, and frames planned and copied in runs of odd sizes, assembled from chunks.
 #include <cmath>
 #include <string>
@@ -20,24 +20,37 @@ using test::MakeFrame;
 
 FrameContentSpec Everything(PositionEncoding encoding = PositionEncoding::kFloat32) {
   FrameContentSpec spec;
-  spec.velocity = spec.material = spec.object = spec.meshes = true;
+  spec.velocity = spec.material = spec.object = spec.meshes = spec.colliders = true;
   spec.encoding = encoding;
   return spec;
 }
 
-// The service's part of a header: one name and material per object.
-void NameObjects(std::size_t objects, FrameHeader* header) {
-  for (std::size_t o = 0; o < objects; ++o) {
+// The service's part of a header: one name and material per object, a name per collider.
+void NameObjects(const Frame& f, FrameHeader* header) {
+  for (std::size_t o = 0; o < f.meshes.size(); ++o) {
     header->object_names.push_back("object " + std::to_string(o));
     header->object_materials.push_back("fluid");
   }
+  for (std::size_t c = 0; c < f.collider_meshes.size(); ++c)
+    header->collider_names.push_back("collider " + std::to_string(c));
+}
+
+// A frame's collider surfaces: a triangle, nothing (a plane outside the domain), a quad.
+void AddColliders(Frame* f) {
+  f->collider_meshes.resize(3);
+  f->collider_meshes[0].vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  f->collider_meshes[0].normals.assign(3, Eigen::Vector3f(0, 0, 1));
+  f->collider_meshes[0].triangles = {{0, 1, 2}};
+  f->collider_meshes[2].vertices = {{0, 0.5f, 0}, {1, 0.5f, 0}, {1, 0.5f, 1}, {0, 0.5f, 1}};
+  f->collider_meshes[2].normals.assign(4, Eigen::Vector3f(0, -1, 0));
+  f->collider_meshes[2].triangles = {{0, 1, 2}, {0, 2, 3}};
 }
 
 // EncodeFrame, then DecodeFrame of its header (objects named) and bytes.
 Frame RoundTrip(const Frame& f, const FrameContentSpec& spec, const Eigen::Vector3d& extent) {
   EncodedFrame e;
   EXPECT_TRUE(EncodeFrame(f, spec, extent, &e).ok());
-  NameObjects(f.meshes.size(), &e.header);
+  NameObjects(f, &e.header);
   Frame back;
   const Status s = DecodeFrame(e.header, e.bytes, &back);
   EXPECT_TRUE(s.ok()) << s.ToString();
@@ -128,8 +141,51 @@ TEST(FrameRoundTripTest, EmptyFrames) {
   EXPECT_EQ(back.meshes.size(), 2u);
 }
 
+TEST(FrameRoundTripTest, ColliderSurfacesComeBackInTheirOwnSections) {
+  Frame f = MakeFrame(10, 2);
+  AddColliders(&f);
+  f.ComputeChecksums();
+  EncodedFrame e;
+  FramePieces pieces;
+  ASSERT_TRUE(PlanFrame(f, Everything(), Eigen::Vector3d::Ones(), &e, &pieces).ok());
+  EXPECT_TRUE(e.crc32_known);  // the colliders' own CRC-32s combine too
+  int collider_sections = 0;
+  for (const SectionLayout& s : e.header.sections)
+    if (s.kind >= SectionKind::kColliderVertices) {
+      ++collider_sections;
+      EXPECT_EQ(s.object, (collider_sections - 1) / 3);
+    }
+  EXPECT_EQ(collider_sections, 9);
+  ExpectSameFrame(RoundTrip(f, Everything(), Eigen::Vector3d::Ones()), f);
+  // Not asked for: none come; asked for particles and colliders only: those.
+  FrameContentSpec spec = Everything();
+  spec.colliders = false;
+  Frame no_colliders = f;
+  no_colliders.collider_meshes.clear();
+  ExpectSameFrame(RoundTrip(f, spec, Eigen::Vector3d::Ones()), no_colliders);
+  spec.colliders = true;
+  spec.meshes = false;
+  Frame no_meshes = f;
+  no_meshes.meshes.clear();
+  ExpectSameFrame(RoundTrip(f, spec, Eigen::Vector3d::Ones()), no_meshes);
+  spec = {};
+  spec.colliders = true;
+  // A frame without colliders asked for them: no error, no sections.
+  ASSERT_TRUE(EncodeFrame(MakeFrame(10, 0), spec, Eigen::Vector3d::Ones(), &e).ok());
+  EXPECT_EQ(e.header.sections.size(), 1u);
+  // A collider section beyond the header's names is DATA_LOSS.
+  ASSERT_TRUE(EncodeFrame(f, Everything(), Eigen::Vector3d::Ones(), &e).ok());
+  NameObjects(f, &e.header);
+  e.header.collider_names.pop_back();
+  Frame back;
+  const Status s = DecodeFrame(e.header, e.bytes, &back);
+  EXPECT_EQ(s.code(), StatusCode::kDataLoss);
+  EXPECT_NE(s.message().find("unknown collider 2"), std::string::npos) << s.message();
+}
+
 TEST(FrameRoundTripTest, PlannedInOddRunsAndAssembledFromChunks) {
   Frame f = MakeFrame(3001, 2);
+  AddColliders(&f);
   f.ComputeChecksums();  // the daemon's frames are: the CRC-32 then comes from the pieces
   const Eigen::Vector3d extent(1, 0.5, 1);
   for (PositionEncoding encoding : {PositionEncoding::kFloat32, PositionEncoding::kUint16}) {
@@ -138,7 +194,7 @@ TEST(FrameRoundTripTest, PlannedInOddRunsAndAssembledFromChunks) {
     FramePieces pieces;
     ASSERT_TRUE(PlanFrame(f, Everything(encoding), extent, &planned, &pieces).ok());
     ASSERT_EQ(planned.header, encoded.header);
-    NameObjects(f.meshes.size(), &planned.header);
+    NameObjects(f, &planned.header);
     const Frame want = RoundTrip(f, Everything(encoding), extent);
     for (std::size_t run : {std::size_t(1), std::size_t(3), std::size_t(13), std::size_t(65537)}) {
       FrameAssembler assembler;
