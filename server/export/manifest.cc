@@ -18,7 +18,12 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 const char* KindName(ManifestFileKind kind) {
-  return kind == ManifestFileKind::kParticles ? "particles" : "mesh";
+  switch (kind) {
+    case ManifestFileKind::kParticles: return "particles";
+    case ManifestFileKind::kCollider: return "collider";
+    case ManifestFileKind::kMesh: break;
+  }
+  return "mesh";
 }
 
 // "string", "array", ..., "number 1.5" for what a field holds instead of what it should.
@@ -111,8 +116,10 @@ Status ParseFile(const Reader& r, const Json& j, const std::string& f, ManifestF
     file->kind = ManifestFileKind::kMesh;
   } else if (kind == "particles") {
     file->kind = ManifestFileKind::kParticles;
+  } else if (kind == "collider") {
+    file->kind = ManifestFileKind::kCollider;
   } else {
-    return r.Fail(f + ".kind", "\"" + kind + "\" is not \"mesh\" or \"particles\"");
+    return r.Fail(f + ".kind", "\"" + kind + "\" is not \"mesh\", \"particles\" or \"collider\"");
   }
   MPM_RETURN_IF_ERROR(r.String(j["object"], f + ".object", &file->object));
   MPM_RETURN_IF_ERROR(r.String(j["format"], f + ".format", &file->format));
@@ -136,8 +143,12 @@ Status ParseFrame(const Reader& r, const Json& j, const std::string& f, Manifest
 }
 
 Status ParseJson(const Reader& r, const Json& j, ExportManifest* m) {
-  MPM_RETURN_IF_ERROR(r.Object(j, "", {"manifest_version", "scene", "frame_duration",
-                                        "frame_count", "materials", "objects", "frames"}));
+  // "colliders" is optional: manifests without colliders (and those before them) have none.
+  const bool colliders = j.is_object() && j.contains("colliders");
+  MPM_RETURN_IF_ERROR(colliders ? r.Object(j, "", {"manifest_version", "scene", "frame_duration", "frame_count",
+                                                   "materials", "objects", "colliders", "frames"})
+                                : r.Object(j, "", {"manifest_version", "scene", "frame_duration",
+                                                   "frame_count", "materials", "objects", "frames"}));
   std::int64_t version = 0;
   MPM_RETURN_IF_ERROR(r.Int64(j["manifest_version"], "manifest_version", &version));
   if (version != kManifestVersion) {
@@ -167,6 +178,17 @@ Status ParseJson(const Reader& r, const Json& j, ExportManifest* m) {
     MPM_RETURN_IF_ERROR(r.String(e["material"], f + ".material", &m->objects[i].material));
     MPM_RETURN_IF_ERROR(
         r.String(e["material_type"], f + ".material_type", &m->objects[i].material_type));
+  }
+  if (colliders) {
+    MPM_RETURN_IF_ERROR(r.Array(j["colliders"], "colliders"));
+    m->colliders.resize(j["colliders"].size());
+    for (std::size_t i = 0; i < m->colliders.size(); ++i) {
+      const std::string f = Reader::Index("colliders", i);
+      const Json& e = j["colliders"][i];
+      MPM_RETURN_IF_ERROR(r.Object(e, f, {"name", "shape"}));
+      MPM_RETURN_IF_ERROR(r.String(e["name"], f + ".name", &m->colliders[i].name));
+      MPM_RETURN_IF_ERROR(r.String(e["shape"], f + ".shape", &m->colliders[i].shape));
+    }
   }
   MPM_RETURN_IF_ERROR(r.Array(j["frames"], "frames"));
   m->frames.resize(j["frames"].size());
@@ -238,6 +260,10 @@ Json ToJson(const ExportManifest& m) {
   for (const ManifestObject& e : m.objects) {
     j["objects"].push_back(
         {{"name", e.name}, {"material", e.material}, {"material_type", e.material_type}});
+  }
+  if (!m.colliders.empty()) {
+    j["colliders"] = Json::array();
+    for (const ManifestCollider& e : m.colliders) j["colliders"].push_back({{"name", e.name}, {"shape", e.shape}});
   }
   j["frames"] = Json::array();
   for (const ManifestFrame& frame : m.frames) {

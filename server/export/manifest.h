@@ -13,16 +13,22 @@
 //     "frame_count": 120,                       <- frames of the whole run
 //     "materials": [{"name": "fluid", "type": "fluid"}, ...],
 //     "objects": [{"name": "bunny", "material": "fluid", "material_type": "fluid"}, ...],
+//     "colliders": [{"name": "floor", "shape": "plane"}, ...],   <- only when there are any
 //     "frames": [                               <- sorted by index, unique
 //       {"index": 42, "time": 0.35,
 //        "files": [{"path": "frame_0042_bunny.obj", "kind": "mesh", "object": "bunny",
 //                   "format": "obj", "bytes": 18234, "crc32": 3421780262},
+//                  {"path": "frame_0042_floor.obj", "kind": "collider", "object": "floor",
+//                   "format": "obj", "bytes": 412, "crc32": 77102933},
 //                  {"path": "frame_0042_particles.ply", "kind": "particles", "object": "",
 //                   "format": "ply", "bytes": 1400175, "crc32": 1182720000}]}
 //     ]
 //   }
 //
 // Particle files' material and object ids (particle_ply.h) index `materials` and `objects`.
+// `colliders` lists the colliders whose surfaces the frames carry (one "collider" file each
+// per frame, `object` naming the collider); a manifest without colliders has no such key, as
+// manifests written before colliders.
 // `path` is relative to the manifest's folder, '/'-separated, without "..": ReadManifest
 // refuses anything else so that a downloaded manifest cannot point outside its folder.
 // Numbers are written so that they read back exactly (doubles shortest round-trip).
@@ -56,12 +62,20 @@ struct ManifestObject {
   bool operator==(const ManifestObject&) const = default;
 };
 
-enum class ManifestFileKind { kMesh, kParticles };
+// A collider whose surface goes out with every frame.
+struct ManifestCollider {
+  std::string name;   // the scene's collider name (files use its sanitised form)
+  std::string shape;  // "plane", "box", "sphere", "cylinder" or "mesh"
+
+  bool operator==(const ManifestCollider&) const = default;
+};
+
+enum class ManifestFileKind { kMesh, kParticles, kCollider };
 
 struct ManifestFile {
   std::string path;  // relative to the export folder, e.g. "frame_0042_bunny.obj"
-  ManifestFileKind kind = ManifestFileKind::kMesh;  // JSON: "mesh" or "particles"
-  std::string object;  // the object a mesh is of; empty for particles
+  ManifestFileKind kind = ManifestFileKind::kMesh;  // JSON: "mesh", "particles" or "collider"
+  std::string object;  // the object a mesh is of, the collider a collider's; empty for particles
   std::string format;  // "obj", "ply", "glb" (MeshFormatName), "ply" for particles
   std::uint64_t bytes = 0;
   std::uint32_t crc32 = 0;
@@ -83,6 +97,7 @@ struct ExportManifest {
   std::int64_t frame_count = 0;
   std::vector<ManifestObject> objects;
   std::vector<ManifestMaterial> materials;
+  std::vector<ManifestCollider> colliders;
   std::vector<ManifestFrame> frames;  // sorted by index, unique
 
   // Inserts `frame`, or replaces the frame of the same index (a re-exported frame), keeping
@@ -100,8 +115,8 @@ std::string EncodeManifest(const ExportManifest& manifest);
 
 // Parses JSON text into *manifest (replaced; empty on error). Strict: every field above is
 // required with its type, no other field is allowed, manifest_version must be 1, frames must
-// be sorted and unique with 0 <= index < frame_count, paths as above, kind "mesh" or
-// "particles", crc32 < 2^32. Errors are kInvalidArgument "<name>: <field path>: <reason>",
+// be sorted and unique with 0 <= index < frame_count, paths as above, kind "mesh",
+// "particles" or "collider", crc32 < 2^32; only `colliders` may be absent (none). Errors are kInvalidArgument "<name>: <field path>: <reason>",
 // e.g. "manifest.json: frames[3].files[0].crc32: expected an unsigned 32-bit integer, got
 // string"; a JSON syntax error gives the byte offset.
 Status ParseManifest(std::string_view text, std::string_view name, ExportManifest* manifest);

@@ -1,4 +1,4 @@
-// FrameExporter: a frame's particle PLY and one mesh file per object, listed in manifest.json
+// FrameExporter: a frame's particle PLY, one mesh file per object and per collider, listed in manifest.json
 // with their sizes and CRC-32s; HasFrame for intact, missing and damaged files; resuming an
 // export of the same run, refusing another run's folder, keeping files of another format.
 // RunManifest: the distinct materials in order of first use.
@@ -129,6 +129,43 @@ TEST_F(FrameExportTest, AnotherMeshFormatKeepsTheFirstFiles) {
   EXPECT_THAT(paths, ::testing::UnorderedElementsAre("frame_0003_particles.ply", "frame_0003_water.obj",
                                                      "frame_0003_jelly.obj", "frame_0003_water.ply",
                                                      "frame_0003_jelly.ply"));
+}
+
+TEST_F(FrameExportTest, WritesAMeshFilePerColliderListedApart) {
+  const ExportManifest base = RunManifest("drop", 0.01, 8, {{"water", "fluid", "fluid"}, {"jelly", "soft", "elastic"}},
+                                          {{"floor", "plane"}, {"pusher", "box"}});
+  frame_.collider_meshes = {test::MakeFrame(0, 1).meshes[0], test::MakeFrame(0, 2).meshes[1]};
+  settings_.mesh_format = MeshFormat::kPly;
+  {
+    FrameExporter exporter;
+    ASSERT_TRUE(exporter.Open(settings_, base).ok());
+    ASSERT_TRUE(exporter.Write(frame_).ok());
+    EXPECT_TRUE(exporter.HasFrame(3));
+    std::vector<std::string> colliders;
+    for (const ManifestFile& file : exporter.manifest().FindFrame(3)->files)
+      if (file.kind == ManifestFileKind::kCollider) {
+        colliders.push_back(file.path + " " + file.object + " " + file.format);
+        FileDigest digest;
+        ASSERT_TRUE(DigestFile(dir_ / file.path, &digest).ok()) << file.path;
+        EXPECT_EQ(digest.crc32, file.crc32) << file.path;
+      }
+    EXPECT_THAT(colliders, ::testing::ElementsAre("frame_0003_floor.ply floor ply", "frame_0003_pusher.ply pusher ply"));
+    ExportManifest on_disk;
+    ASSERT_TRUE(ReadManifest(exporter.manifest_path(), &on_disk).ok());
+    EXPECT_EQ(on_disk.colliders, base.colliders);
+    EXPECT_EQ(on_disk.objects, base.objects);
+  }
+  // A missing collider file: the frame is not there; the same run without colliders is another run.
+  fs::remove(dir_ / "frame_0003_pusher.ply");
+  FrameExporter again;
+  ASSERT_TRUE(again.Open(settings_, base).ok());
+  EXPECT_FALSE(again.HasFrame(3));
+  settings_.colliders = false;  // not asked for: not needed
+  FrameExporter particles_and_meshes;
+  ASSERT_TRUE(particles_and_meshes.Open(settings_, base).ok());
+  EXPECT_TRUE(particles_and_meshes.HasFrame(3));
+  FrameExporter other;
+  EXPECT_EQ(other.Open(settings_, Base()).code(), StatusCode::kFailedPrecondition);
 }
 
 }  // namespace

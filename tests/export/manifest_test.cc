@@ -1,5 +1,6 @@
 // ExportManifest: exact round trips through the file, merging frames of a resumed export, and
-// strict parsing with errors that name the field.
+// strict parsing with errors that name the field; colliders listed apart from objects, only
+// when there are any.
 #include "export/manifest.h"
 #include "support/test_files.h"
 
@@ -123,6 +124,43 @@ TEST_F(ManifestTest, JsonIsPrettyWithKeysInDocumentedOrder) {
 )");
 }
 
+TEST_F(ManifestTest, CollidersAreListedApartFromObjectsWithTheirFiles) {
+  ExportManifest m = Sample();
+  m.colliders = {{"floor", "plane"}, {"pusher", "box"}};
+  m.frames[0].files.push_back({"frame_0000_floor.obj", ManifestFileKind::kCollider, "floor", "obj", 300, 7});
+  const std::string text = EncodeManifest(m);
+  EXPECT_THAT(text, HasSubstr(R"("colliders": [
+    {
+      "name": "floor",
+      "shape": "plane"
+    },
+    {
+      "name": "pusher",
+      "shape": "box"
+    }
+  ],
+  "frames": [)"));
+  EXPECT_THAT(text, HasSubstr(R"("kind": "collider",
+          "object": "floor",)"));
+  EXPECT_LT(text.find("\"objects\""), text.find("\"colliders\""));
+  ExportManifest back;
+  ASSERT_TRUE(ParseManifest(text, "manifest.json", &back).ok());
+  EXPECT_EQ(back, m);
+  // Without colliders the key is absent (as before colliders), and such files still read.
+  EXPECT_THAT(EncodeManifest(Sample()), ::testing::Not(HasSubstr("colliders")));
+  ASSERT_TRUE(ParseManifest(EncodeManifest(Sample()), "manifest.json", &back).ok());
+  EXPECT_TRUE(back.colliders.empty());
+  // Strict as the rest.
+  std::string bad = text;
+  bad.replace(bad.find("\"shape\": \"box\""), 14, "\"shape\": 3");
+  EXPECT_THAT(ParseManifest(bad, "manifest.json", &back).message(),
+              HasSubstr("colliders[1].shape: expected a string, got integer 3"));
+  bad = text;
+  bad.replace(bad.find("\"kind\": \"collider\""), 18, "\"kind\": \"wall\"");
+  EXPECT_THAT(ParseManifest(bad, "manifest.json", &back).message(),
+              HasSubstr("kind: \"wall\" is not \"mesh\", \"particles\" or \"collider\""));
+}
+
 TEST_F(ManifestTest, AddFrameKeepsFramesSortedAndUnique) {
   ExportManifest m;
   m.frame_count = 100;
@@ -191,7 +229,7 @@ TEST_F(ManifestTest, MissingWrongOrUnknownFieldsAreNamed) {
   EXPECT_EQ(ErrorFor("\"bytes\": 1000", "\"bytes\": -1"),
             "manifest.json: frames[0].files[0].bytes: expected an unsigned integer, got integer -1");
   EXPECT_EQ(ErrorFor("\"kind\": \"mesh\"", "\"kind\": \"volume\""),
-            "manifest.json: frames[0].files[0].kind: \"volume\" is not \"mesh\" or \"particles\"");
+            "manifest.json: frames[0].files[0].kind: \"volume\" is not \"mesh\", \"particles\" or \"collider\"");
   EXPECT_EQ(ErrorFor("\"time\": 0.0", "\"time\": null"),
             "manifest.json: frames[0].time: expected a number, got null");
   EXPECT_EQ(ErrorFor("\"files\": [", "\"files\": {}, \"x\": ["),
