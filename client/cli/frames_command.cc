@@ -15,7 +15,17 @@ namespace {
 ExportManifest BaseManifest(const v1::Session& s) {
   std::vector<ManifestObject> objects;
   for (const v1::ObjectInfo& o : s.objects()) objects.push_back({o.name(), o.material(), o.material_model()});
-  return RunManifest(s.scene_name(), s.frame_duration(), s.progress().frames_total(), std::move(objects));
+  std::vector<ManifestCollider> colliders;
+  for (const v1::ColliderInfo& c : s.colliders())
+    if (c.output_mesh()) colliders.push_back({c.name(), c.shape()});
+  return RunManifest(s.scene_name(), s.frame_duration(), s.progress().frames_total(), std::move(objects),
+                     std::move(colliders));
+}
+
+bool ShowsColliders(const v1::Session& s) {
+  for (const v1::ColliderInfo& c : s.colliders())
+    if (c.output_mesh()) return true;
+  return false;
 }
 
 bool Retryable(grpc::StatusCode code) {
@@ -43,10 +53,15 @@ int FetchFrames(Connection& connection, const FramesOptions& o) {
   settings.dir = o.out_dir;
   settings.particles = o.particles || !o.meshes;
   settings.meshes = o.meshes || (!o.particles && session.meshing());
+  // Collider surfaces come with the meshes, and with the default (both) content.
+  settings.colliders = (o.meshes || !o.particles) && ShowsColliders(session);
   if (settings.meshes && !session.meshing()) {
-    std::fprintf(stderr, "mpmctl frames: --meshes: session %s builds no meshes (scene output.meshing)\n",
-                 o.session_id.c_str());
-    return kExitUsage;
+    if (!settings.colliders) {
+      std::fprintf(stderr, "mpmctl frames: --meshes: session %s builds no meshes (scene output.meshing)\n",
+                   o.session_id.c_str());
+      return kExitUsage;
+    }
+    settings.meshes = false;  // the colliders' surfaces only
   }
   if (Status s = ParseMeshFormat(o.format, &settings.mesh_format); !s.ok()) {
     std::fprintf(stderr, "mpmctl frames: --format: %s\n", s.message().c_str());
@@ -72,6 +87,7 @@ int FetchFrames(Connection& connection, const FramesOptions& o) {
   v1::FrameContent* content = request.mutable_content();
   content->set_particles(settings.particles);
   content->set_meshes(settings.meshes);
+  content->set_colliders(settings.colliders);
   if (settings.particles)
     for (int a : session.attributes()) content->add_attributes(static_cast<v1::Output::Attribute>(a));
   content->set_position_encoding(v1::FLOAT32);

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   frames_cmd->add_option("--to", to, "Last frame (inclusive)")->check(CLI::NonNegativeNumber);
   frames_cmd->add_option("--stride", frames.stride, "Every k-th frame")->check(CLI::PositiveNumber);
   frames_cmd->add_flag("--particles", frames.particles, "Particle PLY files");
-  frames_cmd->add_flag("--meshes", frames.meshes, "Mesh files (default: both when the session builds meshes)");
+  frames_cmd->add_flag("--meshes", frames.meshes, "Mesh files of objects and colliders (default: both when the session has them)");
   frames_cmd->add_option("--format", frames.format, "Mesh file format")
       ->capture_default_str()->check(CLI::IsMember({"obj", "ply", "glb"}));
 

@@ -63,6 +63,8 @@ std::string SessionDetails(const v1::Session& s) {
   for (const v1::ObjectInfo& o : s.objects())
     add("object", o.name() + " (" + o.material() + ", " + o.material_model() + ", " +
                       std::to_string(o.particles()) + " particles)");
+  for (const v1::ColliderInfo& c : s.colliders())
+    add("collider", c.name() + " (" + c.shape() + (c.output_mesh() ? ")" : ", not shown)"));
   add("frames held", s.oldest_frame() < 0 ? "none"
                                           : std::to_string(s.oldest_frame()) + ".." + std::to_string(s.newest_frame()));
   add("meshing", s.meshing() ? "yes" : "no");

@@ -18,11 +18,15 @@
 namespace mpm::cli {
 namespace {
 
-// The manifest of the run before any frame: the scene's objects as manifest objects.
+// The manifest of the run before any frame: the scene's objects as manifest objects, and the
+// colliders whose surfaces frames carry.
 ExportManifest RunManifestOf(const v1::Scene& spec, const SceneSetup& scene, std::int64_t frame_count) {
   std::vector<ManifestObject> objects;
   for (const SceneObject& o : DescribeObjects(scene)) objects.push_back({o.name, o.material, o.material_model});
-  return RunManifest(spec.name(), scene.model.frame_dt, frame_count, std::move(objects));
+  std::vector<ManifestCollider> colliders;
+  for (const SceneCollider& c : DescribeColliders(scene))
+    if (c.output_mesh) colliders.push_back({c.name, c.shape});
+  return RunManifest(spec.name(), scene.model.frame_dt, frame_count, std::move(objects), std::move(colliders));
 }
 
 // stats.csv: one row per frame per object.

@@ -3,10 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
+#include <sstream>
+#include <vector>
 
 #include "support/process.h"
 
@@ -178,6 +182,88 @@ TEST_F(CliTest, RunAndSubmitWriteIdenticalFiles) {
     ASSERT_TRUE(b.count(name)) << name;
     EXPECT_TRUE(bytes == b.at(name)) << name << " differs";
   }
+}
+
+// A jelly box without meshing between a box collider moving at (-0.5, 0, 0) m/s, a floor
+// plane and a sphere that is not shown.
+std::string ColliderScene(int frames) {
+  return R"({
+  "name": "cli-colliders",
+  "domain": {"extent": {"x": 1, "y": 1, "z": 1}, "resolution": 24},
+  "time": {"frames": )" + std::to_string(frames) + R"(, "frame_duration": 0.01, "cfl": {}},
+  "objects": [
+    {"name": "jelly", "material": "elastic", "box": {"size": {"x": 0.2, "y": 0.2, "z": 0.2}},
+     "transform": {"translation": {"x": 0.4, "y": 0.5, "z": 0.5}}}
+  ],
+  "colliders": [
+    {"name": "pusher", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+     "transform": {"translation": {"x": 0.8, "y": 0.5, "z": 0.5}}, "motion": {"velocity": {"x": -0.5}}},
+    {"name": "floor", "plane": {"point": {"y": 0.1}, "normal": {"y": 1}}},
+    {"name": "hidden", "sphere": {"radius": 0.05}, "transform": {"translation": {"x": 0.5, "y": 0.9, "z": 0.5}},
+     "output_mesh": false}
+  ]
+})";
+}
+
+// The "v x y z" lines of an OBJ file.
+std::vector<std::array<double, 3>> ObjVertices(const std::string& text) {
+  std::vector<std::array<double, 3>> v;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::array<double, 3> x{};
+    if (std::sscanf(line.c_str(), "v %lf %lf %lf", &x[0], &x[1], &x[2]) == 3) v.push_back(x);
+  }
+  return v;
+}
+
+TEST_F(CliTest, CollidersSurfacesAreWrittenByRunSubmitAndFramesMeshes) {
+  const fs::path scene = *dir_ / "colliders.json";
+  std::ofstream(scene) << ColliderScene(4);
+  const fs::path local = *dir_ / "colliders_run", remote = *dir_ / "colliders_submit";
+  CommandResult r = RunCommand(Ctl("-q run " + scene.string() + " --out " + local.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto a = ReadTree(local);
+  // 5 frames x (particles + pusher + floor) + manifest; no file of the hidden sphere.
+  EXPECT_EQ(a.size(), 5u * 3 + 1);
+  ASSERT_TRUE(a.count("frame_0000_pusher.obj"));
+  ASSERT_TRUE(a.count("frame_0004_floor.obj"));
+  EXPECT_FALSE(a.count("frame_0000_hidden.obj"));
+  EXPECT_THAT(a.at("manifest.json"), HasSubstr(R"("colliders": [
+    {
+      "name": "pusher",
+      "shape": "box"
+    },
+    {
+      "name": "floor",
+      "shape": "plane"
+    }
+  ])"));
+  // The box moved by v t = (-0.5 m/s) (0.04 s) in x.
+  const auto v0 = ObjVertices(a.at("frame_0000_pusher.obj")), v4 = ObjVertices(a.at("frame_0004_pusher.obj"));
+  ASSERT_EQ(v0.size(), 8u);  // the OBJ writer shares positions: the 8 corners
+  ASSERT_EQ(v4.size(), 8u);
+  for (std::size_t i = 0; i < v0.size(); ++i) {
+    EXPECT_NEAR(v4[i][0], v0[i][0] - 0.02, 1e-5);
+    EXPECT_NEAR(v4[i][1], v0[i][1], 1e-6);
+  }
+  for (const auto& x : ObjVertices(a.at("frame_0002_floor.obj"))) EXPECT_NEAR(x[1], 0.1, 1e-6);
+  // The daemon streams the same surfaces: submit --out gives the same files byte for byte.
+  r = RunCommand(Ctl("submit " + scene.string() + " --watch --out " + remote.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(ReadTree(remote), a);
+  // frames --meshes of a session without meshing: the colliders' surfaces alone.
+  const std::string id = Submit(scene.string());
+  ASSERT_EQ(RunCommand(Ctl("watch " + id)).exit_code, 0);
+  const fs::path meshes = *dir_ / "colliders_meshes";
+  r = RunCommand(Ctl("frames " + id + " --meshes --out " + meshes.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m = ReadTree(meshes);
+  EXPECT_EQ(m.size(), 5u * 2 + 1);
+  EXPECT_EQ(m.at("frame_0003_pusher.obj"), a.at("frame_0003_pusher.obj"));
+  EXPECT_FALSE(m.count("frame_0003_particles.ply"));
+  r = RunCommand(Ctl("status " + id));
+  EXPECT_THAT(r.out, HasSubstr("collider: pusher (box)\ncollider: floor (plane)\ncollider: hidden (sphere, not shown)\n"));
 }
 
 TEST_F(CliTest, InterruptedFramesResumesWithOnlyTheMissing) {
