@@ -47,6 +47,41 @@ def test_submit_dict_then_stream_every_frame(client, completed):
     assert np.allclose(frames[0].velocities[jelly], [0, -1, 0])
 
 
+def test_colliders_surfaces_stream_with_the_frames(client):
+    scene = small_scene(frames=4, meshing=False, attributes=())
+    scene["time"]["frame_duration"] = 0.01
+    scene["colliders"] = [
+        {"name": "pusher", "box": {"size": {"x": 0.1, "y": 0.1, "z": 0.1}},
+         "transform": {"translation": {"x": 0.9, "y": 0.5, "z": 0.5}},
+         "motion": {"velocity": {"x": -0.5}}},
+        {"name": "floor", "plane": {"point": {"y": 0.1}, "normal": {"y": 1}}},
+        {"name": "hidden", "sphere": {"radius": 0.05},
+         "transform": {"translation": {"x": 0.5, "y": 0.9, "z": 0.5}}, "output_mesh": False},
+    ]
+    s = client.submit(scene)
+    assert s.wait(timeout=60) == "COMPLETED", s.error
+    assert [(c.name, c.shape, c.output_mesh) for c in s.colliders] == [
+        ("pusher", "box", True), ("floor", "plane", True), ("hidden", "sphere", False)]
+    frames = list(s.frames(colliders=True))
+    assert [f.index for f in frames] == list(range(5))
+    first = frames[0].colliders["pusher"]
+    assert first.vertices.shape == (24, 3) and first.faces.shape == (12, 3)
+    for f in frames:
+        assert f.collider_names == ["pusher", "floor"] and list(f.colliders) == ["pusher", "floor"]
+        assert f.meshes == {} and f.positions is not None
+        box = f.colliders["pusher"]
+        assert np.allclose(box.vertices, first.vertices + [-0.5 * f.time, 0, 0], atol=1e-6)
+        assert np.array_equal(box.normals, first.normals) and np.array_equal(box.faces, first.faces)
+        floor = f.colliders["floor"]
+        assert floor.vertices.shape == (4, 3) and np.allclose(floor.vertices[:, 1], 0.1)
+        assert np.allclose(floor.normals, [0, 1, 0])
+    # Not asked for: none; one frame in one message: the same.
+    assert next(s.frames()).colliders == {}
+    one = s.frame(2, particles=False, colliders=True)
+    assert one.positions is None and np.array_equal(one.colliders["pusher"].vertices,
+                                                    frames[2].colliders["pusher"].vertices)
+
+
 def test_frames_range_stride_and_content(client, completed):
     s = client.session(completed)
     full = {f.index: f for f in s.frames()}

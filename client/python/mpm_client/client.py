@@ -267,6 +267,8 @@ class Session:
     particle_count = property(lambda self: self.info.particle_count)
     objects = property(lambda self: [ObjectInfo(o) for o in self.info.objects])
     object_names = property(lambda self: [o.name for o in self.info.objects])
+    # Colliders in scene order: mpm.v1.ColliderInfo (name, shape, output_mesh).
+    colliders = property(lambda self: list(self.info.colliders))
     meshing = property(lambda self: self.info.meshing)
     frame_duration = property(lambda self: self.info.frame_duration)
     oldest_frame = property(lambda self: self.info.oldest_frame)
@@ -366,20 +368,22 @@ class Session:
             if self.done:
                 return self.state
 
-    def _content(self, particles, meshes, attributes, position_encoding):
+    def _content(self, particles, meshes, attributes, position_encoding, colliders=False):
         if attributes is None:
             attributes = self.attributes if particles else []
-        return _pb.FrameContent(particles=particles, meshes=meshes,
+        return _pb.FrameContent(particles=particles, meshes=meshes, colliders=colliders,
                                 attributes=[_attribute(a) for a in attributes],
                                 position_encoding=_encoding(position_encoding))
 
     def frames(self, from_frame=0, to_frame=None, stride=1, particles=True, meshes=False,
-               attributes=None, position_encoding="FLOAT32", retries=5, backoff=0.25):
+               attributes=None, position_encoding="FLOAT32", retries=5, backoff=0.25,
+               colliders=False):
         """Iterates over frames (Frame) from_frame, from_frame + stride, ... up to to_frame
         (inclusive; None: to the session's end, following live frames while it runs).
 
         particles: positions plus `attributes` (names; default: every attribute the session
         stores, Session.attributes). meshes: each object's surface (sessions with meshing).
+        colliders: each shown collider's surface (Frame.colliders; none is no error).
         position_encoding: "FLOAT32" or "UINT16" (dequantised to float32 here).
         Each frame's CRC-32 is checked (DataLoss on a mismatch). A stream cut with UNAVAILABLE
         is reopened from the next frame not yet yielded, at most `retries` times in a row,
@@ -387,7 +391,7 @@ class Session:
         is yielded exactly once.
         """
         stride = max(int(stride), 1)
-        content = self._content(particles, meshes, attributes, position_encoding)
+        content = self._content(particles, meshes, attributes, position_encoding, colliders)
         last = self.info.progress.frames_total - 1 if self.info.progress.frames_total else None
         if to_frame is not None:
             last = to_frame if last is None else min(last, to_frame)
@@ -421,13 +425,13 @@ class Session:
             _time.sleep(min(backoff * 2 ** (attempts - 1), 4.0))
 
     def frame(self, index, particles=True, meshes=False, attributes=None,
-              position_encoding="FLOAT32"):
+              position_encoding="FLOAT32", colliders=False):
         """One frame in one message (GetFrame); ResourceExhausted when it is too large for one
         message (then use frames()). Checked like frames()."""
         import zlib
         response = self._client._call("GetFrame", _pb.GetFrameRequest(
             session_id=self.id, frame=index,
-            content=self._content(particles, meshes, attributes, position_encoding)))
+            content=self._content(particles, meshes, attributes, position_encoding, colliders)))
         crc = zlib.crc32(response.data) & 0xFFFFFFFF
         if crc != response.crc32 or len(response.data) != response.header.total_bytes:
             raise errors.DataLoss("frame %d: CRC-32 or size mismatch" % index)

@@ -29,12 +29,16 @@ class Frame:
     table), object: (N,) uint16 (index into object_names / Session.objects); each None when not
     requested or not stored by the session.
     meshes: {object name: Mesh}, empty when meshes were not requested.
+    colliders: {collider name: Mesh}, the surface of each collider with output_mesh at the
+    frame's time (world coordinates, m), in scene order; empty when not requested.
     object_names, object_materials: the session's objects and their material names, in
-    object-id order. header: the raw mpm.v1.FrameHeader.
+    object-id order; collider_names: the colliders in `colliders`, in order. header: the raw
+    mpm.v1.FrameHeader.
     """
 
     __slots__ = ("index", "time", "particle_count", "positions", "velocities", "material",
-                 "object", "meshes", "object_names", "object_materials", "header")
+                 "object", "meshes", "colliders", "object_names", "object_materials",
+                 "collider_names", "header")
 
     def __init__(self, index=0, time=0.0):
         self.index = index
@@ -45,13 +49,15 @@ class Frame:
         self.material = None
         self.object = None
         self.meshes = {}
+        self.colliders = {}
         self.object_names = []
         self.object_materials = []
+        self.collider_names = []
         self.header = None
 
     def __repr__(self):
-        return "Frame(index=%d, time=%g, particles=%d, meshes=%d)" % (
-            self.index, self.time, self.particle_count, len(self.meshes))
+        return "Frame(index=%d, time=%g, particles=%d, meshes=%d, colliders=%d)" % (
+            self.index, self.time, self.particle_count, len(self.meshes), len(self.colliders))
 
     def write_ply(self, path):
         """Writes the particles as binary PLY, byte for byte what mpmctl writes (export.py)."""
@@ -84,6 +90,28 @@ def _view(buffer, section):
     return array
 
 
+_MESH_KINDS = (_Section.MESH_VERTICES, _Section.MESH_NORMALS, _Section.MESH_TRIANGLES)
+_COLLIDER_KINDS = (_Section.COLLIDER_VERTICES, _Section.COLLIDER_NORMALS,
+                   _Section.COLLIDER_TRIANGLES)
+
+
+def _add_mesh_section(header, buffer, s, kinds, names, meshes, what):
+    """Section `s` of one of `kinds` (vertices, normals, triangles) into meshes[names[s.object]]."""
+    if not 0 <= s.object < len(names):
+        raise errors.DataLoss("frame %d: %s section of unknown %s %d"
+                              % (header.index, what, "object" if what == "mesh" else what, s.object))
+    mesh = meshes.setdefault(names[s.object], Mesh())
+    array = _view(buffer, s)
+    if s.components <= 1:  # an empty section may say 0 components
+        array = array.reshape(-1, 3)
+    if s.kind == kinds[0]:
+        mesh.vertices = array
+    elif s.kind == kinds[1]:
+        mesh.normals = array
+    else:
+        mesh.faces = array
+
+
 def decode_frame(header, buffer):
     """Unpacks a verified frame's bytes (`buffer`, bytes or bytearray) into a Frame.
 
@@ -94,6 +122,7 @@ def decode_frame(header, buffer):
     frame.particle_count = header.particle_count
     frame.object_names = list(header.object_names)
     frame.object_materials = list(header.object_materials)
+    frame.collider_names = list(header.collider_names)
     names = frame.object_names
     for s in header.sections:
         if s.offset + s.length > len(buffer):
@@ -111,20 +140,11 @@ def decode_frame(header, buffer):
             frame.material = _view(buffer, s)
         elif s.kind == _Section.OBJECT:
             frame.object = _view(buffer, s)
-        elif s.kind in (_Section.MESH_VERTICES, _Section.MESH_NORMALS, _Section.MESH_TRIANGLES):
-            if not 0 <= s.object < len(names):
-                raise errors.DataLoss("frame %d: mesh section of unknown object %d"
-                                      % (header.index, s.object))
-            mesh = frame.meshes.setdefault(names[s.object], Mesh())
-            array = _view(buffer, s)
-            if s.components <= 1:  # an empty section may say 0 components
-                array = array.reshape(-1, 3)
-            if s.kind == _Section.MESH_VERTICES:
-                mesh.vertices = array
-            elif s.kind == _Section.MESH_NORMALS:
-                mesh.normals = array
-            else:
-                mesh.faces = array
+        elif s.kind in _MESH_KINDS:
+            _add_mesh_section(header, buffer, s, _MESH_KINDS, names, frame.meshes, "mesh")
+        elif s.kind in _COLLIDER_KINDS:
+            _add_mesh_section(header, buffer, s, _COLLIDER_KINDS, frame.collider_names,
+                              frame.colliders, "collider")
         # other kinds: a newer daemon's section, skipped
     return frame
 
