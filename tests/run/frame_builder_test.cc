@@ -7,7 +7,9 @@
 
 #include "core/solver.h"
 #include "scene/scene_builder.h"
+#include "support/test_meshes.h"
 #include "support/test_scenes.h"
+#include "surface/collider_surface.h"
 
 namespace mpm {
 namespace {
@@ -138,6 +140,43 @@ TEST(FrameBuilderTest, ShownCollidersMoveWithTheirMotionInEveryFrame) {
       EXPECT_TRUE(x.z() == 0 || x.z() == float(extent.z()));
     }
     for (const Eigen::Vector3f& n : floor.normals) EXPECT_EQ(n, Eigen::Vector3f(0, 1, 0));
+  }
+}
+
+TEST(FrameBuilderTest, MeshColliderIsItsPlacedMeshMovedByItsPose) {
+  // A setup by hand (the field plays no part in the surface): a unit-cube mesh at [0.2, 0.4]^3
+  // turning about +y through its centre at 1 rad/s.
+  SceneSetup scene;
+  scene.model.resolution = Vec3i(16, 16, 16);
+  scene.model.dx = Real(1.0 / 16);
+  Collider c;
+  c.shape = ColliderShape::kMesh;
+  c.centre = Vec3d::Constant(0.3);
+  c.rest_bounds = Eigen::AlignedBox3d(Vec3d::Constant(0.2), Vec3d::Constant(0.4));
+  c.motion.angular_velocity = Vec3d(0, 1, 0);
+  scene.model.colliders = {c};
+  scene.collider_names = {"cube"};
+  scene.collider_output = {true};
+  scene.collider_meshes = {testing::Box(Vec3d::Constant(0.2), Vec3d::Constant(0.4))};
+  FrameBuilder builder(scene);
+  const double t = 0.5;
+  scene.state.time = t;
+  Frame frame;
+  ASSERT_TRUE(builder.Build(scene.state, &frame).ok());
+  ASSERT_EQ(frame.collider_meshes.size(), 1u);
+  const SurfaceMesh& m = frame.collider_meshes[0];
+  const TriMesh& rest = scene.collider_meshes[0];
+  ASSERT_EQ(m.vertices.size(), rest.vertices.size());
+  ASSERT_EQ(m.triangles.size(), rest.triangles.size());
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(t, Vec3d::UnitY()).toRotationMatrix();
+  const SurfaceMesh rest_surface = MeshSurface(rest.vertices, rest.triangles);
+  for (std::size_t i = 0; i < rest.vertices.size(); ++i) {
+    const Vec3d want = c.centre + r * (rest.vertices[i] - c.centre);
+    EXPECT_TRUE(m.vertices[i].isApprox(want.cast<float>(), 1e-5f)) << "vertex " << i;
+    // Normals: the rest surface's (area-weighted, pointing out of the corner), turned.
+    const Vec3d n = r * rest_surface.normals[i].cast<double>();
+    EXPECT_TRUE(m.normals[i].isApprox(n.cast<float>(), 1e-5f)) << "normal " << i;
+    EXPECT_GT(rest_surface.normals[i].cast<double>().dot(rest.vertices[i] - c.centre), 0);
   }
 }
 
