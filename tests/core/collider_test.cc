@@ -156,11 +156,11 @@ TEST(ProjectOutOfColliders, MovesAParticleOntoTheSurfaceAndStopsItsInwardVelocit
   const std::vector<Collider> colliders{Sphere(0.2f, Vec3(0.5f, 0.5f, 0.5f))};
   const std::vector<ColliderPose> poses{PoseAt(colliders[0], 0)};
   Vec3 x(0.5f, 0.65f, 0.5f), v(1, -2, 0);
-  ProjectOutOfColliders(colliders, poses, &x, &v);
+  ProjectOutOfColliders(colliders, poses, ~std::uint64_t(0), &x, &v);
   EXPECT_NEAR((x - Vec3(0.5f, 0.7f, 0.5f)).norm(), 0, kTol);
   EXPECT_NEAR((v - Vec3(1, 0, 0)).norm(), 0, kTol);
   Vec3 outside(0.5f, 0.75f, 0.5f), w(0, -1, 0);
-  ProjectOutOfColliders(colliders, poses, &outside, &w);
+  ProjectOutOfColliders(colliders, poses, ~std::uint64_t(0), &outside, &w);
   EXPECT_EQ(outside, Vec3(0.5f, 0.75f, 0.5f));
   EXPECT_EQ(w, Vec3(0, -1, 0));
 }
