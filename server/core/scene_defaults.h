@@ -34,6 +34,7 @@ inline constexpr double kSpacingCells = 0.5;
 inline constexpr double kJitter = 0;  // lattice jitter, fraction of the spacing
 inline constexpr double kScale = 1;   // uniform scale of an object's shape
 inline constexpr bool kFitKeepAspect = true;  // transform.fit scales uniformly
+inline constexpr bool kColliderOutputMesh = true;  // a collider's surface goes out with frames
 
 // Output: surface meshes (seed section 3.1).
 inline constexpr int kMeshResolution = 176;  // density cells along the longest axis (seed 3.1)

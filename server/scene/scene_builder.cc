@@ -285,7 +285,7 @@ Status SceneBuilder::Plan() {
     m.colliders.push_back(c.has_mesh() ? Collider{} : ToCollider(c, nullptr));
     m.colliders.back().shape = c.has_mesh() ? ColliderShape::kMesh : m.colliders.back().shape;
     plan_.collider_names.push_back(c.name());
-    plan_.collider_output.push_back(!c.has_output_mesh() || c.output_mesh());
+    plan_.collider_output.push_back(c.has_output_mesh() ? c.output_mesh() : defaults::kColliderOutputMesh);
   }
   step_ = Step::kPlanned;
   return Status::Ok();

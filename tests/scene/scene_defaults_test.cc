@@ -162,6 +162,15 @@ TEST(SceneDefaultsTest, ProtoCommentsAgreeWithTheTable) {
       {"Output.mesh_resolution", {"{}", {d::kMeshResolution}}},
       {"Output.iso_level", {"{}", {d::kIsoLevel}}},
       {"Output.mesh_smoothing", {"{}", {d::kMeshSmoothing}}},
+      {"Scene.colliders", {"none", {}}},
+      {"Collider.behavior", {"SEPARATE", {}}},  // Wall{}, checked below
+      {"Collider.friction", {"{}", {wall.friction}}},
+      {"Collider.motion", {"static", {}}},
+      {"Collider.output_mesh", {d::kColliderOutputMesh ? "true" : "false", {}}},
+      {"PlaneShape.point", {"the origin", {}}},
+      {"ColliderMotion.velocity", {"{}", {0}}},
+      {"ColliderKey.translation", {"{}", {0}}},
+      {"ColliderKey.rotation_deg", {"{}", {0}}},
   };
   std::set<std::string> documented;
   for (const auto& [field, comment] : FieldComments(ReadProto())) {
