@@ -2,6 +2,8 @@ foreach(name admission collider_scene object_transform scene_json scene_validati
   mpm_add_test(${name}_test ${name}_test.cc mpm_scene)
   target_compile_definitions(${name}_test PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 endforeach()
+# The collider tests resume a run from checkpoint bytes as recovery does (session/checkpoint.h).
+target_link_libraries(collider_scene_test PRIVATE mpm_session)
 mpm_add_test(mesh_resolver_test mesh_resolver_test.cc mpm_scene)
 target_compile_definitions(mesh_resolver_test PRIVATE
   MPM_MESH_RESOLVER_CASES="${CMAKE_CURRENT_SOURCE_DIR}/mesh_resolver_cases.txt")

@@ -19,6 +19,7 @@
 #include "scene/scene_builder.h"
 #include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
+#include "session/checkpoint.h"
 #include "support/test_meshes.h"
 
 namespace mpm {
@@ -339,13 +340,15 @@ TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
 }
 
 TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
-  // What recovery does: the model from the scene again, the state from the checkpoint.
+  // What recovery does: the model from the scene again, the state from the checkpoint file's
+  // bytes (session/checkpoint.h).
   SceneSetup straight = Build(MovingScene());
   Simulate(&straight, 5);
-  const State checkpoint = straight.state;
+  const std::string checkpoint = EncodeCheckpoint(straight.state);
   Simulate(&straight, 7);
   SceneSetup resumed = Build(MovingScene());
-  resumed.state = checkpoint;
+  ASSERT_TRUE(DecodeCheckpoint(checkpoint, "checkpoint", &resumed.state).ok());
+  EXPECT_EQ(resumed.state.frame, 5);
   Simulate(&resumed, 7);
   ASSERT_EQ(resumed.state.particles.size(), straight.state.particles.size());
   for (std::size_t p = 0; p < straight.state.particles.size(); ++p)
