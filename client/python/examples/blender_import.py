@@ -5,10 +5,11 @@
         [--render FRAME] [--output PNG] [--samples 16] [--resolution 640 480] [--save FILE.blend]
 
 DIR is a folder `mpmctl frames` (or `mpmctl submit --out`) wrote: manifest.json and one
-frame_XXXX_<object>.obj per object per frame. Each scene object becomes a collection holding
-one Blender object per exported frame, shown only from its frame until the next exported one
-(keyframed hide_viewport / hide_render), with one material per scene object (coloured by its
-material type: fluid blue, elastic red, snow white). Blender frame numbers are the
+frame_XXXX_<object>.obj per object and per collider per frame. Each scene object and collider
+becomes a collection holding one Blender object per exported frame, shown only from its frame
+until the next exported one (keyframed hide_viewport / hide_render), with one material per
+scene object (coloured by its material type: fluid blue, elastic red, snow white; colliders
+grey). Blender frame numbers are the
 simulation's frame indices; the scene's fps follows the manifest's frame_duration. The scene's
 +y up becomes Blender's +z up, as Blender's own OBJ importer does ((x, y, z) -> (x, -z, y)).
 
@@ -28,7 +29,7 @@ import numpy as np
 from mathutils import Vector
 
 COLOURS = {"fluid": (0.10, 0.35, 0.90, 1.0), "elastic": (0.85, 0.20, 0.15, 1.0),
-           "snow": (0.92, 0.94, 0.97, 1.0)}
+           "snow": (0.92, 0.94, 0.97, 1.0), "collider": (0.35, 0.35, 0.38, 1.0)}
 
 
 def parse_args():
@@ -144,7 +145,9 @@ def import_sequence(folder):
     scene.render.fps_base = scene.render.fps / fps
 
     materials, collections, per_object = {}, {}, {}
-    for obj in objects:
+    # Colliders (manifest "colliders", files of kind "collider") come in as objects do, grey.
+    shown = objects + [dict(c, material_type="collider") for c in manifest.get("colliders", [])]
+    for obj in shown:
         materials[obj["name"]] = make_material(obj["name"], obj.get("material_type", ""))
         coll = bpy.data.collections.new(obj["name"])
         scene.collection.children.link(coll)
@@ -152,7 +155,8 @@ def import_sequence(folder):
         per_object[obj["name"]] = []
     for fr in frames:
         for file in fr["files"]:
-            if file["kind"] == "mesh" and file["format"] == "obj" and file["object"] in per_object:
+            if (file["kind"] in ("mesh", "collider") and file["format"] == "obj"
+                    and file["object"] in per_object):
                 per_object[file["object"]].append((fr["index"], file["path"]))
 
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
