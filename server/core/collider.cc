@@ -165,6 +165,15 @@ Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const 
   return phi;
 }
 
+bool ColliderContains(const Collider& collider, const ColliderPose& pose, const Vec3& x,
+                      bool inclusive) {
+  if (collider.shape == ColliderShape::kMesh &&
+      collider.distance->ClearlyOutside(pose.to_shape * x + pose.shape_offset))
+    return false;
+  const Real phi = ColliderDistance(collider, pose, x);
+  return phi < 0 || (inclusive && phi <= 0);
+}
+
 bool ColliderMayTouch(const Collider& collider, const ColliderPose& pose,
                       const Eigen::AlignedBox<Real, 3>& box) {
   if (!pose.bounds.intersects(box)) return false;

@@ -82,6 +82,11 @@ ColliderPose PoseAt(const Collider& collider, double t);
 Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const Vec3& x,
                       Vec3* normal = nullptr);
 
+// True when world point x is inside the collider at `pose`: signed distance < 0, or <= 0 when
+// `inclusive`. What contact asks; cheaper than ColliderDistance away from a mesh's surface.
+bool ColliderContains(const Collider& collider, const ColliderPose& pose, const Vec3& x,
+                      bool inclusive);
+
 // False when no point of `box` (m, world) can be inside the collider at `pose` (signed
 // distance <= 0): the box misses its bounds, or its centre is farther from the shape than the
 // box's half-diagonal (analytic shapes: exact distances), or the box meets only the mesh

@@ -17,8 +17,7 @@ void CollideBlock(const std::vector<Collider>& colliders, const std::vector<Coll
           GridNode& node = nodes[NodeInBlock(i, j, k)];
           if (!(node.m > 0)) continue;
           const Vec3 x = lo + Vec3(Real(i), Real(j), Real(k)) * dx;
-          const Real phi = ColliderDistance(collider, pose, x);
-          if (!(phi < 0 || (sticky && phi <= 0))) continue;
+          if (!ColliderContains(collider, pose, x, sticky)) continue;
           Vec3 n;
           ColliderDistance(collider, pose, x, &n);
           const Vec3 vc = pose.VelocityAt(x);
@@ -45,7 +44,7 @@ void ProjectOutOfColliders(const std::vector<Collider>& colliders,
     if (c < 64 && !((near >> c) & 1)) continue;
     const ColliderPose& pose = poses[c];
     if (!pose.bounds.contains(*x)) continue;
-    if (!(ColliderDistance(colliders[c], pose, *x) < 0)) continue;
+    if (!ColliderContains(colliders[c], pose, *x, false)) continue;
     Vec3 n;
     const Real phi = ColliderDistance(colliders[c], pose, *x, &n);
     *x -= phi * n;  // onto the surface (a zero n, deep inside a mesh, leaves x)
