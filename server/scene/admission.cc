@@ -169,11 +169,17 @@ Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
   if (Status s = EstimateScene(scene, meshes, &e); !s.ok()) return s;
   const SceneGrid grid = SceneGridOf(scene.domain());
   if (collider_meshes != nullptr)
-    for (const TriMesh& mesh : *collider_meshes)
-      if (!mesh.triangles.empty()) {
-        const MeshCheck check = CheckMesh(mesh);
-        e.collider_bytes += EstimateColliderFieldBytes(check.bounds, check.area, grid.dx);
-      }
+    for (std::size_t i = 0; i < collider_meshes->size(); ++i) {
+      const TriMesh& mesh = (*collider_meshes)[i];
+      if (mesh.triangles.empty()) continue;
+      const MeshCheck check = CheckMesh(mesh);
+      e.collider_bytes += EstimateColliderFieldBytes(check.bounds, check.area, grid.dx);
+      // Its surface in every frame kept (frame store): positions and normals, triangles.
+      const v1::Collider& c = scene.colliders(int(i));
+      if (c.has_output_mesh() ? c.output_mesh() : defaults::kColliderOutputMesh)
+        e.frame_bytes += mesh.vertices.size() * 6 * sizeof(float) +
+                         mesh.triangles.size() * 3 * sizeof(std::uint32_t);
+    }
   const Eigen::AlignedBox3d domain(Vec3d::Zero(), grid.extent());
   Problems invalid, over_limit;
   std::uint64_t running = 0;

@@ -70,7 +70,7 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
 //   memory (estimate: ...) above the limit M" (max_session_memory).
 // The code is INVALID_ARGUMENT if any line is, else RESOURCE_EXHAUSTED. `estimate` may be null.
 // collider_meshes[i], when given, is collider i's placed mesh (empty for other shapes): its
-// field's bytes count as collider_bytes.
+// field's bytes count as collider_bytes, its surface (when output) as frame_bytes.
 Status AdmitScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
                   const SceneLimits& limits, SceneEstimate* estimate,
                   const std::vector<TriMesh>* collider_meshes = nullptr);

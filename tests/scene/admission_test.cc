@@ -11,6 +11,7 @@
 
 #include "geometry/mesh_loader.h"
 #include "scene/scene_builder.h"
+#include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
 #include "support/hostile_scenes.h"
 
@@ -180,6 +181,41 @@ TEST(AdmissionTest, ObjectWorldBoundsAreTight) {
   EXPECT_NEAR(b.min().x(), 0.45, 1e-12);
   EXPECT_NEAR(b.max().y(), 0.6, 1e-12);
   EXPECT_NEAR(b.max().z(), 0.7, 1e-12);
+}
+
+}  // namespace
+}  // namespace mpm
+
+namespace mpm {
+namespace {
+
+// A mesh collider's field is estimated before it is built, at least what it takes, and a
+// memory limit below it refuses the scene before the field is built.
+TEST(AdmissionTest, MeshColliderFieldIsEstimatedAtLeastAsBigAsBuilt) {
+  v1::Scene scene = OneObject(R"(}, "sphere": {"radius": 0.05})");
+  v1::Collider* c = scene.add_colliders();
+  c->set_name("cube");
+  c->mutable_mesh()->set_data(kCubeObj);
+  c->mutable_mesh()->set_format("obj");
+  c->mutable_transform()->set_scale(0.3);
+  c->mutable_transform()->mutable_translation()->set_x(0.5);
+  c->mutable_transform()->mutable_translation()->set_y(0.15);
+  c->mutable_transform()->mutable_translation()->set_z(0.5);
+  TriMesh cube;
+  ASSERT_TRUE(LoadMeshBytes(kCubeObj, "obj", MeshLoadLimits{}, &cube, nullptr).ok());
+  const std::vector<TriMesh> colliders{PlaceColliderMesh(*c, cube)};
+  SceneEstimate estimate;
+  ASSERT_TRUE(AdmitScene(scene, Meshes(scene), SceneLimits{}, &estimate, &colliders).ok());
+  SceneSetup setup;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(BuildScene(scene, SceneBuildOptions{}, &setup, &warnings).ok());
+  ASSERT_TRUE(setup.model.colliders[0].distance);
+  EXPECT_GE(estimate.collider_bytes, setup.model.colliders[0].distance->bytes());
+  SceneLimits small;
+  small.max_session_memory = estimate.bytes() - estimate.collider_bytes / 2;
+  const Status st = AdmitScene(scene, Meshes(scene), small, nullptr, &colliders);
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(st.message(), HasSubstr(", colliders " + std::to_string(estimate.collider_bytes)));
 }
 
 }  // namespace
