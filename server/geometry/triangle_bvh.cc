@@ -39,7 +39,10 @@ Vec3d ClosestPointOnTriangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, con
 }
 
 TriangleBvh::TriangleBvh(const TriMesh& mesh) {
-  const auto [corners, centroids] = ValidTriangleCorners(mesh);
+  // Named members, not a structured binding: clang 14 cannot capture those in OpenMP regions.
+  const TriangleCorners valid = ValidTriangleCorners(mesh);
+  const std::vector<Vec3d>& corners = valid.corners;
+  const std::vector<Vec3d>& centroids = valid.centroids;
   const int count = static_cast<int>(centroids.size());
   if (count == 0) return;
   std::vector<int> order(count);

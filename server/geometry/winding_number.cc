@@ -31,7 +31,10 @@ double ExactWindingNumber(const TriMesh& mesh, const Vec3d& p) {
 
 WindingNumber::WindingNumber(const TriMesh& mesh) {
   // Keep the triangles with three distinct in-range indices.
-  const auto [corners, centroids] = ValidTriangleCorners(mesh);
+  // Named members, not a structured binding: clang 14 cannot capture those in OpenMP regions.
+  const TriangleCorners valid = ValidTriangleCorners(mesh);
+  const std::vector<Vec3d>& corners = valid.corners;
+  const std::vector<Vec3d>& centroids = valid.centroids;
   const int count = static_cast<int>(centroids.size());
   if (count == 0) return;
   for (const Vec3d& c : corners) bounds_.extend(c);
