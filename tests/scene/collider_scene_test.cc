@@ -357,3 +357,25 @@ TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
 
 }  // namespace
 }  // namespace mpm
+
+namespace mpm {
+namespace {
+
+TEST(ColliderSceneTest, AMeshColliderWithoutTrianglesIsRefusedByName) {
+  v1::Scene scene;
+  ASSERT_TRUE(ParseSceneJson(R"({
+    "domain": {"resolution": 16},
+    "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.2, "y": 0.2, "z": 0.2}},
+                 "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}],
+    "colliders": [{"name": "points", "mesh": {"format": "obj", "data": ")" +
+                                 Base64("v 0 0 0\nv 1 0 0\nv 0 1 0\n") + R"("}}]
+  })", "test", &scene).ok());
+  SceneSetup setup;
+  std::vector<std::string> warnings;
+  const Status s = BuildScene(scene, SceneBuildOptions{}, &setup, &warnings);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_NE(s.message().find("colliders[0].mesh"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace mpm
