@@ -56,7 +56,9 @@ class BlobReader {
     std::uint64_t n = 0;
     if (!Get(&n) || n > (end_ - pos_) / sizeof(T)) return false;
     values->resize(n);
-    std::memcpy(static_cast<void*>(values->data()), bytes_.data() + pos_, n * sizeof(T));
+    // An empty vector's data() may be null, and memcpy from or to null is undefined even for
+    // 0 bytes (UBSan found it: a frame file's empty collider normals).
+    if (n > 0) std::memcpy(static_cast<void*>(values->data()), bytes_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return true;
   }
