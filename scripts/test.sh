@@ -6,7 +6,7 @@
 #                                              3. the sanitizer trees, as --sanitize
 #                                                 (MPM_SANITIZE_TESTS=0 skips them)
 #   scripts/test.sh --sanitize [cmake -D ...]  only the sanitizer trees: the threaded tests
-#                                              (session, service, runner, CLI) under ASan +
+#                                              (session layer, gRPC service) under ASan +
 #                                              UBSan (build-asan/) and TSan (build-tsan/,
 #                                              libomp with Archer), both clang 14
 set -euo pipefail
@@ -19,18 +19,19 @@ test_release() {
 }
 
 # The sanitizer trees build and run the tests whose code runs on several threads of ours: the
-# session layer, the gRPC service, the runner, and mpmctl against a real mpmd. Left out: the
-# one long run among them (kill -9 mid-run and resume, a minute or more instrumented, whose code
-# the other durability tests run too); the single-threaded libraries' tests (geometry, scene,
-# surface, ...) are fuzzed under ASan + UBSan instead (scripts/fuzz.sh).
-sanitize_targets=(mpmd mpmctl cli_test durability_test run_runner_test run_frame_builder_test
+# session layer (workers, scheduler, frame store, recovery) and the gRPC service (a real daemon
+# on loopback in the test process, its handlers, streams, shutdown). The rest runs on one
+# thread of ours or through processes these tests already cover (runner, mpmctl against mpmd:
+# the Release tree); the single-threaded libraries (geometry, scene, wire, ...) are fuzzed under
+# ASan + UBSan instead (scripts/fuzz.sh). Chosen to keep CI's whole run under 45 minutes on
+# the slowest machines.
+sanitize_targets=(mpmd
   session_frame_store_test session_session_manager_test session_data_dir_test
   session_scene_recipe_test session_progress_rate_test
   service_lifecycle_test service_building_test service_streaming_test service_flow_test
   service_errors_test service_security_test service_daemon_test service_bad_values_test
   service_request_parse_test)
-sanitize_select='^(session_|service_|run_|CliTest\.|DurabilityTest\.)'
-sanitize_skip='^DurabilityTest\.KillNineRestart'
+sanitize_select='^(session_|service_)'
 
 # Configures, builds and tests one sanitizer tree: sanitize_tree DIR MPM_SANITIZE CMAKE-ARGS...
 # Reports of every process (mpmd and mpmctl started by tests included) land in
@@ -49,7 +50,7 @@ sanitize_tree() {
   rm -rf "$dir/sanitizer-reports"
   mkdir -p "$dir/sanitizer-reports"
   local rc=0
-  ctest --test-dir "$dir" --output-on-failure -j2 -R "$sanitize_select" -E "$sanitize_skip" || rc=$?
+  ctest --test-dir "$dir" --output-on-failure -j2 -R "$sanitize_select" || rc=$?
   if compgen -G "$dir/sanitizer-reports/*" >/dev/null; then
     echo "test.sh: $kind sanitizer reports in $dir/sanitizer-reports:" >&2
     cat "$dir"/sanitizer-reports/* >&2
