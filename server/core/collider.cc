@@ -167,9 +167,6 @@ Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const 
 
 bool ColliderContains(const Collider& collider, const ColliderPose& pose, const Vec3& x,
                       bool inclusive) {
-  if (collider.shape == ColliderShape::kMesh &&
-      collider.distance->ClearlyOutside(pose.to_shape * x + pose.shape_offset))
-    return false;
   const Real phi = ColliderDistance(collider, pose, x);
   return phi < 0 || (inclusive && phi <= 0);
 }

@@ -83,7 +83,7 @@ Real ColliderDistance(const Collider& collider, const ColliderPose& pose, const 
                       Vec3* normal = nullptr);
 
 // True when world point x is inside the collider at `pose`: signed distance < 0, or <= 0 when
-// `inclusive`. What contact asks; cheaper than ColliderDistance away from a mesh's surface.
+// `inclusive`. What contact asks (the distance without its normal).
 bool ColliderContains(const Collider& collider, const ColliderPose& pose, const Vec3& x,
                       bool inclusive);
 

@@ -14,18 +14,6 @@ Real DistanceGrid::At(int i, int j, int k) const {
   return values[std::size_t(index) + (i % b) * b * b + (j % b) * b + k % b];
 }
 
-bool DistanceGrid::ClearlyOutside(const Vec3& p) const {
-  const Vec3 u = (p - origin) / h;
-  const Vec3i n = points();
-  int near[3];
-  for (int a = 0; a < 3; ++a) {
-    const Real r = std::floor(u(a) + Real(0.5));
-    if (!(r >= 0 && r <= Real(n(a) - 1))) return false;  // let Sample decide
-    near[a] = static_cast<int>(r);
-  }
-  return At(near[0], near[1], near[2]) > Real(1.7320508) * h;
-}
-
 bool DistanceGrid::AllOutside(const Eigen::AlignedBox<Real, 3>& box) const {
   const Vec3i n = points();
   Vec3i lo, hi;

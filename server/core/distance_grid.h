@@ -41,11 +41,6 @@ struct DistanceGrid {
   // zero gradient (the lattice covers the shape and its band, so nothing is in contact there).
   // A null `gradient` skips it.
   Real Sample(const Vec3& p, Vec3* gradient) const;
-  // True when phi(p) > 0 is certain from the lattice point nearest p alone: its value exceeds
-  // sqrt(3) h, the farthest any of p's 8 interpolation points lies from it (the stored values are
-  // distances, so they differ by at most the points' distance). One lookup instead of eight; a
-  // false answer decides nothing.
-  bool ClearlyOutside(const Vec3& p) const;
   // True when every point of `box` (m, the field's frame) samples +band: all lattice points
   // whose interpolation reaches into it lie in kOutside bricks or off the lattice. Exact (it
   // reads the bricks, not distances), a few brick lookups for a box of a few cells.

@@ -243,7 +243,7 @@ TEST(MeshDistanceTest, RefusesBadArguments) {
 namespace mpm {
 namespace {
 
-// The quick tests contact uses never answer "outside" where the field is <= 0.
+// The block test contact uses (AllOutside) never answers "outside" where the field is <= 0.
 TEST(MeshDistanceTest, QuickOutsideTestsNeverMissTheSolid) {
   const TriMesh bowl = Bowl();  // open and thin-walled: the hard case
   DistanceGrid g;
@@ -252,14 +252,10 @@ TEST(MeshDistanceTest, QuickOutsideTestsNeverMissTheSolid) {
   const Vec3 lo = g.origin - Vec3::Constant(4 * kH);
   const Vec3 size = g.points().cast<Real>() * g.h + Vec3::Constant(8 * kH);
   std::uniform_real_distribution<Real> unit(0, 1);
-  int clear = 0, boxes_clear = 0;
+  int boxes_clear = 0;
   Vec3 grad;
   for (int trial = 0; trial < 20000; ++trial) {
     const Vec3 p = lo + Vec3(unit(rng), unit(rng), unit(rng)).cwiseProduct(size);
-    if (g.ClearlyOutside(p)) {
-      ++clear;
-      ASSERT_GT(g.Sample(p, &grad), 0) << p.transpose();
-    }
     const Eigen::AlignedBox<Real, 3> box(p, p + Vec3::Constant(3 * kH));
     if (g.AllOutside(box)) {
       ++boxes_clear;
@@ -268,7 +264,6 @@ TEST(MeshDistanceTest, QuickOutsideTestsNeverMissTheSolid) {
       ASSERT_GT(g.Sample(box.center(), &grad), 0);
     }
   }
-  EXPECT_GT(clear, 1000);
   EXPECT_GT(boxes_clear, 1000);
 }
 
