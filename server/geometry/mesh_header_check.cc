@@ -184,6 +184,28 @@ bool HasSignature(std::string_view head, std::string_view token) {
   return text.find(token) != std::string::npos;
 }
 
+// Binary glTF (GLB, magic "glTF", both versions): little-endian uint32 version at 4, total
+// length at 8, and at 12 the length of the first chunk (v2: the JSON chunk; v1: the scene
+// content). assimp 5.2.5 allocates that chunk's length plus one before reading it, whatever the
+// file's size (found by mesh_fuzz: 1,992 bytes declaring a 1.7 GB JSON chunk).
+Status CheckGlb(std::string_view head, std::uintmax_t total_bytes, const std::string& name) {
+  if (head.size() < 20) return Status::Ok();  // assimp refuses a header it cannot read
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(head[at + i]);
+    return v;
+  };
+  const std::uint32_t declared = u32(8), chunk = u32(12);
+  if (declared > total_bytes)
+    return InvalidArgumentError(name + ": binary glTF header declares " + std::to_string(declared) +
+                                " bytes, more than its " + std::to_string(total_bytes));
+  if (chunk > total_bytes - 20)
+    return InvalidArgumentError(name + ": binary glTF chunk of " + std::to_string(chunk) +
+                                " bytes is longer than the " + std::to_string(total_bytes) +
+                                "-byte file");
+  return Status::Ok();
+}
+
 }  // namespace
 
 bool CheckNeedsWholeFile(std::string_view head, std::string_view format) {
@@ -197,6 +219,9 @@ Status CheckDeclaredCounts(std::string_view head, std::uintmax_t total_bytes,
   if (CheckNeedsWholeFile(head, format)) {
     if (Status s = CheckOff(head, total_bytes, limits, name); !s.ok()) return s;
   }
+  // GLB by its magic, whatever the hint: assimp picks its glTF importers by it.
+  if (head.substr(0, 4) == "glTF")
+    if (Status s = CheckGlb(head, total_bytes, name); !s.ok()) return s;
   if (format == "ply" || HasSignature(head, "ply")) {
     if (PlyMagic(head)) return CheckPly(head, total_bytes, limits, name);
     if (format == "ply")

@@ -25,6 +25,8 @@ namespace mpm {
 // - PLY: `format` "ply", or "ply" in the first 200 bytes (assimp's signature) with a first line
 //   starting with "ply" in any case (assimp's magic). With `format` "ply" and no such line:
 //   kInvalidArgument (not a PLY file).
+// - binary glTF (first 4 bytes "glTF", any hint): the header's total length and the first
+//   chunk's length must fit the file (assimp allocates the chunk's length before reading).
 // Anything else, or an OFF header assimp refuses itself, passes (assimp then decides).
 // - kInvalidArgument: the declared elements need more bytes than the file has (at least
 //   6 bytes a vertex and 4 a face in OFF; per item of each PLY element the sum of its

@@ -130,3 +130,25 @@ TEST(CheckDeclaredCountsTest, CountsOverTheLimitsAreExhausted) {
 
 }  // namespace
 }  // namespace mpm
+
+namespace mpm {
+namespace {
+
+// Found by tests/fuzz/mesh_fuzz in CI (corpus/mesh/glb_chunk_longer_than_file): a 1,992-byte
+// GLB whose JSON chunk declares 1,768,514,419 bytes made assimp allocate them.
+TEST(CheckDeclaredCountsTest, GlbChunksLongerThanTheFileAreInvalid) {
+  auto glb = [](std::uint32_t total, std::uint32_t chunk) {
+    std::string h = "glTF";
+    for (std::uint32_t v : {2u, total, chunk}) h.append(reinterpret_cast<const char*>(&v), 4);
+    return h + "JSON{}";
+  };
+  EXPECT_TRUE(CheckDeclaredCounts(glb(26, 2), 26, {}, "glb", "ok.glb").ok());
+  Status s = CheckDeclaredCounts(glb(26, 1768514419), 26, {}, "glb", "big.glb");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(), "big.glb: binary glTF chunk of 1768514419 bytes is longer than the 26-byte file");
+  s = CheckDeclaredCounts(glb(1627391852, 2), 26, {}, "", "any hint");
+  EXPECT_THAT(s.message(), HasSubstr("binary glTF header declares 1627391852 bytes, more than its 26"));
+}
+
+}  // namespace
+}  // namespace mpm
