@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <new>
+#include <span>
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
@@ -77,25 +78,30 @@ class SingleBufferIOSystem : public Assimp::IOSystem {
   const std::string& bytes_;
 };
 
-bool IsReadFormat(std::string_view format) {
-  return std::find(kMeshFormats.begin(), kMeshFormats.end(), format) != kMeshFormats.end();
+using Formats = std::span<const std::string_view>;
+
+bool IsReadFormat(std::string_view format, Formats formats) {
+  return std::find(formats.begin(), formats.end(), format) != formats.end();
 }
 
 // INVALID_ARGUMENT unless `format` (an extension, lower case, no dot) is empty or read.
-Status CheckFormat(const std::string& format, const std::string& name) {
-  if (format.empty() || IsReadFormat(format)) return Status::Ok();
+Status CheckFormat(const std::string& format, const std::string& name, Formats read) {
+  if (format.empty() || IsReadFormat(format, read)) return Status::Ok();
   std::string formats;
-  for (std::string_view f : kMeshFormats) (formats += formats.empty() ? "" : ", ") += f;
-  return InvalidArgumentError(name + ": format not read (formats read: " + formats + ")");
+  for (std::string_view f : read) (formats += formats.empty() ? "" : ", ") += f;
+  std::string message = name + ": format not read (formats read: " + formats + ")";
+  if (read.size() < kMeshFormats.size() && IsReadFormat(format, kMeshFormats))
+    message += "; glb and gltf are read only from files in the server's mesh folders";
+  return InvalidArgumentError(message);
 }
 
-// Removes (and deletes) every importer that reads none of kMeshFormats, so that neither a
-// hint nor assimp's guess from the content reaches them.
-void KeepReadFormatImporters(Assimp::Importer* importer) {
+// Removes (and deletes) every importer that reads none of `formats`, so that neither a hint
+// nor assimp's guess from the content reaches them.
+void KeepReadFormatImporters(Assimp::Importer* importer, Formats formats) {
   for (std::size_t i = importer->GetImporterCount(); i-- > 0;) {
     std::istringstream extensions(importer->GetImporterInfo(i)->mFileExtensions);
     bool read = false;
-    for (std::string e; extensions >> e;) read |= IsReadFormat(e);
+    for (std::string e; extensions >> e;) read |= IsReadFormat(e, formats);
     if (read) continue;
     Assimp::BaseImporter* unread = importer->GetImporter(i);
     importer->UnregisterLoader(unread);  // gives it back to us
@@ -103,8 +109,8 @@ void KeepReadFormatImporters(Assimp::Importer* importer) {
   }
 }
 
-void Configure(Assimp::Importer* importer) {
-  KeepReadFormatImporters(importer);
+void Configure(Assimp::Importer* importer, Formats formats) {
+  KeepReadFormatImporters(importer, formats);
   importer->SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, kRemovedComponents);
   // Points and lines stay as their own meshes (SortByPType splits them out) so that the
   // conversion below can count what it drops.
@@ -327,7 +333,7 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
   // The head for the declared counts; OBJ: the whole text, for the file's own vertex list.
   std::string format = Lower(fs::path(path).extension().string());
   if (!format.empty()) format.erase(0, 1);  // the dot
-  if (Status s = CheckFormat(format, path); !s.ok()) return s;
+  if (Status s = CheckFormat(format, path, kMeshFormats); !s.ok()) return s;
   const bool obj = format == "obj";
   std::string text(obj ? bytes : std::min<std::uintmax_t>(bytes, kHeadBytes), '\0');
   std::ifstream in(path, std::ios::binary);
@@ -342,7 +348,7 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
   if (Status s = CheckDeclaredCounts(text, bytes, limits, format, path); !s.ok()) return s;
 
   Assimp::Importer importer;
-  Configure(&importer);
+  Configure(&importer, kMeshFormats);
   const aiScene* scene = nullptr;
   if (Status s = Import(
           path, &importer, [&] { return importer.ReadFile(path, 0); }, &scene, warnings);
@@ -364,9 +370,9 @@ Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,
   if (hint.size() > 16 ||
       !std::all_of(hint.begin(), hint.end(), [](unsigned char c) { return std::isalnum(c); })) {
     return InvalidArgumentError("bad mesh format hint \"" + CapEcho(format_hint) +
-                                "\": expected a file extension such as \"obj\" or \"glb\"");
+                                "\": expected a file extension such as \"obj\" or \"ply\"");
   }
-  if (Status s = CheckFormat(hint, name); !s.ok()) return s;
+  if (Status s = CheckFormat(hint, name, kMeshBytesFormats); !s.ok()) return s;
   if (bytes.size() > limits.max_bytes) {
     return ResourceExhausted(
         name + " is " + std::to_string(bytes.size()) +
@@ -376,7 +382,7 @@ Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,
   if (Status s = CheckDeclaredCounts(bytes, bytes.size(), limits, hint, name); !s.ok()) return s;
 
   Assimp::Importer importer;
-  Configure(&importer);
+  Configure(&importer, kMeshBytesFormats);
   const std::string file = hint.empty() ? "mesh" : "mesh." + hint;
   importer.SetIOHandler(new SingleBufferIOSystem(file, bytes));  // the importer owns it
   const aiScene* scene = nullptr;

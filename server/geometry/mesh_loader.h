@@ -42,9 +42,15 @@
 
 namespace mpm {
 
-// The formats read, by file extension or format hint (lower case, no dot).
+// The formats read from files, by file extension or format hint (lower case, no dot).
 inline constexpr std::array<std::string_view, 8> kMeshFormats = {"obj", "ply", "stl", "off",
                                                                  "nff", "glb", "gltf", "fbx"};
+// The formats read from bytes (LoadMeshBytes: what a remote client can send): kMeshFormats
+// without glTF / GLB, whose assimp 5.2.5 importer mesh_fuzz crashed (SEGV on a LINE_LOOP
+// primitive with a short byteStride) and made allocate a declared 1.7 GB chunk within minutes.
+// glTF files are still read from the server's own mesh folders (trusted content).
+inline constexpr std::array<std::string_view, 6> kMeshBytesFormats = {"obj", "ply", "stl",
+                                                                      "off", "nff", "fbx"};
 
 struct MeshLoadLimits {
   std::size_t max_vertices = 5'000'000;    // as imported (OBJ: `v` statements)
@@ -60,8 +66,8 @@ Status LoadMeshFile(const std::string& path, const MeshLoadLimits& limits, TriMe
                     std::vector<std::string>* warnings);
 
 // Loads a mesh from `bytes` in memory. `format_hint` is the file extension the bytes would
-// have (one of kMeshFormats; a leading dot and upper case are accepted; empty lets assimp guess
-// from the content among those formats). The bytes must be self-contained: references to other
+// have (one of kMeshBytesFormats; a leading dot and upper case are accepted; empty lets assimp
+// guess from the content among those formats). The bytes must be self-contained: references to other
 // files (mtllib, external glTF buffers, textures) are never opened, so a remote scene cannot
 // make the server read local files. Same results and errors as LoadMeshFile otherwise.
 Status LoadMeshBytes(const std::string& bytes, const std::string& format_hint,

@@ -335,7 +335,6 @@ TEST(LoadMeshBytesTest, SameMeshAsFromTheFile) {
       {testing::AssimpModels() + "/OBJ/spider.obj", "OBJ"},
       {testing::AssimpModels() + "/PLY/cube_binary.ply", "ply"},
       {testing::AssimpModels() + "/STL/Spider_binary.stl", ".stl"},
-      {testing::AssimpModels() + "/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb", "glb"},
       {testing::AssimpModels() + "/FBX/spider.fbx", "fbx"},
   };
   if (const std::string seed = testing::SeedMeshDir(); !seed.empty())
@@ -391,7 +390,7 @@ std::string Base64(const std::string& in) {
   return out;
 }
 
-TEST(LoadMeshBytesTest, NodeTransformsAreAppliedToEachInstance) {
+TEST(LoadMeshFileTest, NodeTransformsAreAppliedToEachInstance) {
   // One triangle (0,0,0) (1,0,0) (0,1,0) used by two nodes: translated by (10, 0, 0), and
   // scaled by 2.
   std::string buffer;
@@ -411,8 +410,14 @@ TEST(LoadMeshBytesTest, NodeTransformsAreAppliedToEachInstance) {
                    "min": [0, 0, 0], "max": [1, 1, 0]},
                   {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
   })";
-  const Loaded l = LoadBytes(gltf, "gltf");
+  // glTF is read from files only (kMeshBytesFormats): the same bytes as a file.
+  const std::filesystem::path path =
+      std::filesystem::path(::testing::TempDir()) / ("two_nodes_" + std::to_string(getpid()) + ".gltf");
+  std::ofstream(path, std::ios::binary) << gltf;
+  const Loaded l = LoadFile(path.string());
+  std::filesystem::remove(path);
   ASSERT_TRUE(l.status.ok()) << l.status.ToString();
+  EXPECT_EQ(LoadBytes(gltf, "gltf").status.code(), StatusCode::kInvalidArgument);
   const MeshCheck c = CheckMesh(l.mesh);
   EXPECT_EQ(c.vertices, 6u);
   EXPECT_EQ(c.triangles, 2u);
@@ -421,15 +426,24 @@ TEST(LoadMeshBytesTest, NodeTransformsAreAppliedToEachInstance) {
   EXPECT_EQ(c.bounds.max(), Vec3d(11, 2, 0));
 }
 
-TEST(LoadMeshBytesTest, NeverOpensOtherFiles) {
+TEST(LoadMeshBytesTest, GltfIsReadFromFilesOnly) {
   SKIP_WITHOUT_ASSIMP_MODELS();
-  // This glTF keeps its buffer in BoxTextured0.bin next to it: fine from the file, refused
-  // from bytes (a remote scene must not make the server read its files).
-  const std::string path = testing::AssimpModels() + "/glTF2/BoxTextured-glTF/BoxTextured.gltf";
-  ASSERT_TRUE(LoadFile(path).status.ok());
-  const Loaded l = LoadBytes(ReadBytes(path), "gltf");
-  EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(l.status.message(), HasSubstr("mesh bytes (format \"gltf\")"));
+  // Fine from the server's files; refused as bytes, by hint and by content (its importers are
+  // not registered for bytes: mesh_fuzz crashed them), naming where glTF is read.
+  for (const char* relative : {"/glTF2/BoxTextured-glTF/BoxTextured.gltf",
+                               "/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb"}) {
+    const std::string path = testing::AssimpModels() + relative;
+    ASSERT_TRUE(LoadFile(path).status.ok()) << path;
+    const std::string format = std::filesystem::path(path).extension().string().substr(1);
+    Loaded l = LoadBytes(ReadBytes(path), format);
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(l.status.message(), "mesh bytes (format \"" + format +
+                                      "\"): format not read (formats read: obj, ply, stl, off, nff, "
+                                      "fbx); glb and gltf are read only from files in the server's "
+                                      "mesh folders");
+    l = LoadBytes(ReadBytes(path), "");
+    EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
+  }
 }
 
 TEST(LoadMeshBytesTest, BadInputs) {
@@ -518,7 +532,7 @@ TEST(LoadMeshBytesTest, OnlyTheFormatsReadReachAssimp) {
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
     EXPECT_EQ(l.status.message(), "mesh bytes (format \"" + format +
                                       "\"): format not read (formats read: obj, ply, stl, off, nff, "
-                                      "glb, gltf, fbx)");
+                                      "fbx)");
     l = LoadBytes(bytes, "");  // assimp's guess from the content finds no importer for them
     EXPECT_EQ(l.status.code(), StatusCode::kInvalidArgument) << path;
     EXPECT_THAT(l.status.message(), HasSubstr("cannot import mesh bytes (format \"\")")) << path;
