@@ -82,4 +82,17 @@ MeshCheck CheckMesh(const TriMesh& mesh) {
   return check;
 }
 
+std::vector<int> IdentityOrder(int count) {
+  std::vector<int> order(count);
+  for (int t = 0; t < count; ++t) order[t] = t;
+  return order;
+}
+
+std::vector<Vec3d> CornersInOrder(const std::vector<Vec3d>& corners, const std::vector<int>& order) {
+  std::vector<Vec3d> out(corners.size());
+  for (std::size_t t = 0; t < order.size(); ++t)
+    for (int c = 0; c < 3; ++c) out[3 * t + c] = corners[3 * std::size_t(order[t]) + c];
+  return out;
+}
+
 }  // namespace mpm

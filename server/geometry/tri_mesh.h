@@ -42,6 +42,12 @@ TriangleCorners ValidTriangleCorners(const TriMesh& mesh);
 // index: the same hierarchy on every run); returns the middle, begin + (end - begin) / 2.
 int MedianSplit(std::vector<int>* order, int begin, int end, const std::vector<Vec3d>& centroids);
 
+// The identity permutation 0 .. count - 1: the start of a hierarchy's triangle order.
+std::vector<int> IdentityOrder(int count);
+// `corners` (3 per triangle) in `order` (a permutation of the triangles): each hierarchy leaf's
+// triangles then lie together.
+std::vector<Vec3d> CornersInOrder(const std::vector<Vec3d>& corners, const std::vector<int>& order);
+
 // What CheckMesh found. Edges are unordered vertex pairs over the non-degenerate-by-index
 // triangles; an edge used by one triangle is a boundary edge, by three or more non-manifold.
 struct MeshCheck {

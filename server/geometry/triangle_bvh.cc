@@ -45,14 +45,11 @@ TriangleBvh::TriangleBvh(const TriMesh& mesh) {
   const std::vector<Vec3d>& centroids = valid.centroids;
   const int count = static_cast<int>(centroids.size());
   if (count == 0) return;
-  std::vector<int> order(count);
-  for (int t = 0; t < count; ++t) order[t] = t;
+  std::vector<int> order = IdentityOrder(count);
   nodes_.reserve(2 * (count / kLeafSize + 1));
   // Median splits first, then the corners in hierarchy order (each leaf's contiguous).
   Build(&order, 0, count, centroids);
-  corners_.resize(corners.size());
-  for (int t = 0; t < count; ++t)
-    for (int c = 0; c < 3; ++c) corners_[3 * t + c] = corners[3 * order[t] + c];
+  corners_ = CornersInOrder(corners, order);
   // Boxes bottom-up: children follow their parent in depth-first order.
   for (std::size_t n = nodes_.size(); n-- > 0;) {
     Node& node = nodes_[n];

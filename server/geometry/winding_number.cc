@@ -30,22 +30,18 @@ double ExactWindingNumber(const TriMesh& mesh, const Vec3d& p) {
 }
 
 WindingNumber::WindingNumber(const TriMesh& mesh) {
-  // Keep the triangles with three distinct in-range indices.
-  // Named members, not a structured binding: clang 14 cannot capture those in OpenMP regions.
+  // Keep the triangles with three distinct in-range indices. Named members, not a structured binding: clang 14 cannot capture those in OpenMP regions.
   const TriangleCorners valid = ValidTriangleCorners(mesh);
   const std::vector<Vec3d>& corners = valid.corners;
   const std::vector<Vec3d>& centroids = valid.centroids;
   const int count = static_cast<int>(centroids.size());
   if (count == 0) return;
   for (const Vec3d& c : corners) bounds_.extend(c);
-  std::vector<int> order(count);
-  for (int t = 0; t < count; ++t) order[t] = t;
+  std::vector<int> order = IdentityOrder(count);
   nodes_.reserve(2 * (count / kLeafSize + 1));
   Build(&order, 0, count, centroids);
   // Store the corners in hierarchy order so that each leaf's triangles are contiguous.
-  corners_.resize(corners.size());
-  for (int t = 0; t < count; ++t)
-    for (int c = 0; c < 3; ++c) corners_[3 * t + c] = corners[3 * order[t] + c];
+  corners_ = CornersInOrder(corners, order);
   // Expansion terms of each node from its triangles (nodes independent: in parallel, the same
   // values on any thread count).
 #pragma omp parallel for schedule(dynamic, 16)

@@ -282,8 +282,9 @@ Status SceneBuilder::Plan() {
 
   // Colliders: analytic ones whole; mesh ones get their mesh in Admit, their field in Sample.
   for (const v1::Collider& c : scene_.colliders()) {
-    m.colliders.push_back(c.has_mesh() ? Collider{} : ToCollider(c, nullptr));
-    m.colliders.back().shape = c.has_mesh() ? ColliderShape::kMesh : m.colliders.back().shape;
+    Collider placeholder;  // a mesh collider's, completed by Admit
+    placeholder.shape = ColliderShape::kMesh;
+    m.colliders.push_back(c.has_mesh() ? placeholder : ToCollider(c, nullptr));
     plan_.collider_names.push_back(c.name());
     plan_.collider_output.push_back(c.has_output_mesh() ? c.output_mesh() : defaults::kColliderOutputMesh);
   }

@@ -27,6 +27,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <sstream>
 #include <string>
@@ -158,11 +159,14 @@ int main(int argc, char** argv) {
   const bool all = opt.scenario == "all";
   auto wants = [&](const char* name) { return opt.scenario == name || (all && std::strcmp(name, "seed-anim") != 0); };
   int rc = 0;
-  // Loads scenes/<file>; `scale_domain` > 1 enlarges the domain (same dx, same particles).
-  auto load = [&](const char* file, int scale_domain, mpm::SceneSetup* setup) {
+  // Loads scenes/<file>; `scale_domain` > 1 enlarges the domain (same dx, same particles);
+  // `edit`, when given, changes the scene before it is built.
+  auto load = [&](const char* file, int scale_domain, mpm::SceneSetup* setup,
+                  const std::function<void(mpm::v1::Scene*)>& edit = nullptr) {
     const std::string path = opt.scenes_dir + "/" + file;
     mpm::v1::Scene spec;
     mpm::Status s = mpm::LoadSceneFile(path, &spec);
+    if (s.ok() && edit) edit(&spec);
     if (s.ok() && scale_domain > 1) {
       auto* d = spec.mutable_domain();
       d->mutable_extent()->set_x(d->extent().x() * scale_domain);
@@ -183,25 +187,15 @@ int main(int argc, char** argv) {
   auto load_seed = [&](int resolution, mpm::SceneSetup* seed) { load("seed.json", resolution / 128, seed); };
   // The seed scene with a mesh collider on the floor (the "+rock" scenarios).
   auto load_rock = [&](mpm::SceneSetup* setup) {
-    const std::string path = opt.scenes_dir + "/seed.json";
-    mpm::v1::Scene spec;
-    mpm::Status s = mpm::LoadSceneFile(path, &spec);
-    mpm::v1::Collider* c = spec.add_colliders();
-    c->set_name("rock");
-    c->mutable_mesh()->set_path("spot.obj");
-    c->mutable_transform()->mutable_fit()->set_size(0.3);
-    c->mutable_transform()->mutable_translation()->set_x(0.5);
-    c->mutable_transform()->mutable_translation()->set_y(0.1);
-    c->mutable_transform()->mutable_translation()->set_z(0.5);
-    mpm::SceneBuildOptions build;
-    build.scene_dir = opt.scenes_dir;
-    build.mesh_path = mpm::DefaultMeshPath(opt.scenes_dir, opt.mesh_path);
-    std::vector<std::string> warnings;
-    if (s.ok()) s = mpm::BuildScene(spec, build, setup, &warnings);
-    if (!s.ok()) {
-      std::fprintf(stderr, "mpm_bench: seed + rock: %s\n", s.ToString().c_str());
-      std::exit(1);
-    }
+    load("seed.json", 1, setup, [](mpm::v1::Scene* spec) {
+      mpm::v1::Collider* c = spec->add_colliders();
+      c->set_name("rock");
+      c->mutable_mesh()->set_path("spot.obj");
+      c->mutable_transform()->mutable_fit()->set_size(0.3);
+      c->mutable_transform()->mutable_translation()->set_x(0.5);
+      c->mutable_transform()->mutable_translation()->set_y(0.1);
+      c->mutable_transform()->mutable_translation()->set_z(0.5);
+    });
   };
   const bool rocks = all || opt.scenario == "rock";  // "rock": seed, seed-late and their +rock
   for (const char* name : {"seed", "seed512", "seed-late"}) {

@@ -46,6 +46,7 @@
 #include "geometry/mesh_distance.h"
 #include "geometry/mesh_loader.h"
 #include "geometry/winding_number.h"
+#include "sdf_inputs.h"
 #include "support/test_meshes.h"
 
 namespace {
@@ -55,62 +56,10 @@ using mpm::Real;
 using mpm::TriMesh;
 using mpm::Vec3;
 using mpm::Vec3d;
-
-struct Options {
-  int reps = 5;
-  std::vector<int> threads{1, 2};
-  std::string mesh_dir;
-  std::string scenario = "all";
-};
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
-
-void PrintCpuModel() {
-  FILE* f = popen("lscpu 2>/dev/null", "r");
-  char line[512];
-  while (f != nullptr && std::fgets(line, sizeof line, f) != nullptr)
-    if (std::strncmp(line, "Model name:", 11) == 0) std::printf("cpu: %s", line + 11 + std::strspn(line + 11, " "));
-  if (f != nullptr) pclose(f);
-  std::printf("threads available: %d; OpenVDB %s\n", omp_get_max_threads(), openvdb::getLibraryVersionString());
-}
-
-// sdf_bench's sample points: `count` points on random triangles moved along the normal by a
-// uniform offset in [-band, band] (same seed, so the same points).
-std::vector<Vec3> NearSurface(const TriMesh& mesh, double band, int count) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Vec3> points;
-  points.reserve(count);
-  while (int(points.size()) < count) {
-    const Eigen::Vector3i& t = mesh.triangles[rng() % mesh.triangles.size()];
-    if (!mpm::ValidTriangle(t, mesh.vertices.size())) continue;
-    const Vec3d a = mesh.vertices[t(0)], b = mesh.vertices[t(1)], c = mesh.vertices[t(2)];
-    const Vec3d n = (b - a).cross(c - a);
-    if (!(n.norm() > 0)) continue;
-    double s = u(rng), r = u(rng);
-    if (s + r > 1) s = 1 - s, r = 1 - r;
-    points.push_back((a + s * (b - a) + r * (c - a) + band * (2 * u(rng) - 1) * n.normalized())
-                         .cast<Real>());
-  }
-  return points;
-}
-
-template <typename F>
-double NsPerQuery(const std::vector<Vec3>& points, F&& f) {
-  std::vector<double> ns;
-  volatile double sink = 0;
-  for (int pass = 0; pass < 5; ++pass) {
-    double sum = 0;
-    const double t0 = omp_get_wtime();
-    for (const Vec3& p : points) sum += f(p);
-    ns.push_back((omp_get_wtime() - t0) * 1e9 / double(points.size()));
-    sink = sink + sum;
-  }
-  return Median(ns);
-}
+using mpm::sdf_bench::Median;
+using mpm::sdf_bench::NearSurface;
+using mpm::sdf_bench::NsPerQuery;
+using mpm::sdf_bench::Options;
 
 struct Vdb {
   openvdb::FloatGrid::Ptr grid;
@@ -295,38 +244,18 @@ void Bunny(const TriMesh& bunny, Real h, Real band, const Options& opt,
 
 int main(int argc, char** argv) {
   Options opt;
-  if (const char* env = std::getenv("MPM_MESH_DIR"); env != nullptr && *env != '\0') opt.mesh_dir = env;
-  else opt.mesh_dir = "../shared/meshes";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--reps" && has_value) {
-      opt.reps = std::max(1, std::atoi(argv[++i]));
-    } else if (a == "--threads" && has_value) {
-      opt.threads.clear();
-      std::stringstream list(argv[++i]);
-      for (std::string item; std::getline(list, item, ',');) opt.threads.push_back(std::max(1, std::stoi(item)));
-    } else if (a == "--mesh-dir" && has_value) {
-      opt.mesh_dir = argv[++i];
-    } else if (a == "--scenario" && has_value) {
-      opt.scenario = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: sdf_vdb_compare [--scenario bunny|sphere|all] [--reps N] [--threads 1,2] [--mesh-dir DIR]\n");
-      return 1;
-    }
-  }
-  if (opt.threads.empty()) opt.threads.push_back(1);
+  if (!mpm::sdf_bench::ParseOptions(argc, argv, "sdf_vdb_compare", &opt)) return 1;
   openvdb::initialize();
-  PrintCpuModel();
+  mpm::sdf_bench::PrintCpuModel();
+  std::printf("threads available: %d; OpenVDB %s\n", omp_get_max_threads(),
+              openvdb::getLibraryVersionString());
   const Real dx = Real(1.0 / 128), band = 3 * dx;
   if (opt.scenario != "sphere") {
     TriMesh bunny;
-    const mpm::Status st = mpm::LoadMeshFile(opt.mesh_dir + "/bunny.obj", {}, &bunny, nullptr);
+    const mpm::Status st = mpm::sdf_bench::LoadSeedBunny(opt.mesh_dir, &bunny);
     if (!st.ok()) {
       std::printf("bunny: %s (skipped)\n", st.ToString().c_str());
     } else {
-      // scenes/seed.json: "transform": {"translation": {"x": 0.5, "y": 0.2, "z": 0.5}, "scale": 1.5}
-      for (Vec3d& v : bunny.vertices) v = 1.5 * v + Vec3d(0.5, 0.2, 0.5);
       const mpm::MeshCheck check = mpm::CheckMesh(bunny);
       std::printf("bunny: %zu boundary edges, %zu non-manifold edges (%s)\n", check.boundary_edges,
                   check.non_manifold_edges, check.closed() ? "closed" : "open");

@@ -20,6 +20,7 @@
 namespace mpm {
 namespace {
 
+using test::Base64;
 using test::ReadBytes;
 
 using ::testing::HasSubstr;
@@ -373,21 +374,6 @@ TEST(LoadMeshBytesTest, StlFacetCornersAreWeldedIntoAClosedCube) {
   EXPECT_EQ(c.triangles, 12u);
   EXPECT_TRUE(c.closed());
   EXPECT_DOUBLE_EQ(c.signed_volume, 1.0);
-}
-
-std::string Base64(const std::string& in) {
-  static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < in.size(); i += 3) {
-    std::uint32_t n = std::uint32_t(std::uint8_t(in[i])) << 16;
-    if (i + 1 < in.size()) n |= std::uint32_t(std::uint8_t(in[i + 1])) << 8;
-    if (i + 2 < in.size()) n |= std::uint8_t(in[i + 2]);
-    out += kDigits[(n >> 18) & 63];
-    out += kDigits[(n >> 12) & 63];
-    out += i + 1 < in.size() ? kDigits[(n >> 6) & 63] : '=';
-    out += i + 2 < in.size() ? kDigits[n & 63] : '=';
-  }
-  return out;
 }
 
 TEST(LoadMeshFileTest, NodeTransformsAreAppliedToEachInstance) {

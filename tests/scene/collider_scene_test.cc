@@ -20,10 +20,13 @@
 #include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
 #include "session/checkpoint.h"
+#include "support/test_files.h"
 #include "support/test_meshes.h"
 
 namespace mpm {
 namespace {
+
+using test::Base64;
 
 std::string MeshDir() {
   const char* env = std::getenv("MPM_MESH_DIR");
@@ -264,21 +267,6 @@ std::string BoxObj(const Vec3d& lo, const Vec3d& hi) {
     obj += line;
   }
   return obj;
-}
-
-std::string Base64(const std::string& bytes) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::uint32_t n = (std::uint8_t(bytes[i]) << 16) |
-                            (i + 1 < bytes.size() ? std::uint8_t(bytes[i + 1]) << 8 : 0) |
-                            (i + 2 < bytes.size() ? std::uint8_t(bytes[i + 2]) : 0);
-    out += k[(n >> 18) & 63];
-    out += k[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? k[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? k[n & 63] : '=';
-  }
-  return out;
 }
 
 TEST(ColliderSceneTest, MeshPlateOneCellThickHoldsBackAFluidColumn) {
