@@ -18,7 +18,8 @@ struct Particles {
   std::vector<Vec3> v;              // velocity (m/s)
   std::vector<Mat3> c;              // APIC affine velocity matrix C (1/s)
   std::vector<Mat3> f;              // deformation gradient F (elastic, snow; identity for fluid)
-  std::vector<Real> jp;             // plastic volume ratio Jp (snow; 1 otherwise)
+  std::vector<Real> jp;             // plastic state: volume ratio Jp (snow, sand), 1 + the
+                                    // accumulated plastic strain (plasticine); 1 otherwise
   std::vector<Real> j;              // volume ratio J = V / V0 (fluid; 1 otherwise)
   std::vector<Real> mass;           // mass (kg)
   std::vector<Real> vol0;           // initial volume V0 (m^3)

@@ -81,9 +81,28 @@ double MaxWaveSpeed(const Model& model, const State& state) {
   return std::sqrt(c2);
 }
 
-double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed) {
+double MaxKinematicViscosity(const Model& model, const State& state) {
+  bool viscous = false;
+  for (const Material& mat : model.materials) viscous |= mat.viscosity > 0;
+  if (!viscous) return 0;
+  const Particles& ps = state.particles;
+  const int n = static_cast<int>(ps.size());
+  double nu = 0;
+#pragma omp parallel for reduction(max : nu) schedule(static)
+  for (int p = 0; p < n; ++p) {
+    const Material& mat = model.materials[ps.material[p]];
+    if (mat.type == MaterialType::kFluid)
+      nu = std::max(nu, double(mat.viscosity) * ps.vol0[p] / ps.mass[p]);
+  }
+  return nu;
+}
+
+double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed,
+                   double max_viscosity) {
   const TimeStepPolicy& t = model.time_step;
   double dt = t.dt_max;
+  if (max_viscosity > 0)
+    dt = std::min(dt, double(model.dx) * model.dx / (kViscousStepFactor * max_viscosity));
   if (max_speed > 0) dt = std::min(dt, t.cfl * model.dx / max_speed);
   if (max_wave_speed > 0) dt = std::min(dt, t.wave_cfl * model.dx / max_wave_speed);
   return dt;
@@ -120,10 +139,11 @@ Status AdvanceFrame(const Model& model, State* state, Workspace* ws, const Cance
     Real max_speed = 0;
     for (const Vec3& v : state->particles.v) max_speed = std::max(max_speed, v.norm());
     const double wave_speed = MaxWaveSpeed(model, *state);
+    const double viscosity = MaxKinematicViscosity(model, *state);
     state->time = frame_start;
     while (frame_end - state->time > 1e-12 * model.frame_dt) {
       if (cancelled && cancelled()) return CancelledError("cancelled between substeps");
-      const double dt_stable = CflTimeStep(model, max_speed, wave_speed);
+      const double dt_stable = CflTimeStep(model, max_speed, wave_speed, viscosity);
       if (!(dt_stable >= policy.dt_min)) {
         std::ostringstream s;
         s << "blow-up at substep " << state->substep + 1 << " (t = " << state->time

@@ -52,10 +52,19 @@ Status Step(const Model& model, double dt, State* state, Workspace* workspace);
 // hardening h at the particle's Jp.
 double MaxWaveSpeed(const Model& model, const State& state);
 
-// Largest stable dt (s) for the CFL policy:
-// min(dt_max, cfl dx / max_speed, wave_cfl dx / max_wave_speed). The wave speed is taken once
-// per frame (hardening changes slowly), the particle speed every substep.
-double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed);
+// Largest kinematic viscosity mu / rho over the particles of viscous fluids, m^2/s (0: none).
+double MaxKinematicViscosity(const Model& model, const State& state);
+
+// k of the viscous step bound dt <= rho dx^2 / (k mu) = dx^2 / (k nu): explicit diffusion on a
+// 3D grid is stable below dx^2 / (2 d nu), d = 3.
+inline constexpr double kViscousStepFactor = 6;
+
+// Largest stable dt (s) for the CFL policy: min(dt_max, cfl dx / max_speed,
+// wave_cfl dx / max_wave_speed, dx^2 / (kViscousStepFactor max_viscosity)). The wave speed and
+// viscosity (m^2/s) are taken once per frame (hardening changes slowly), the particle speed
+// every substep.
+double CflTimeStep(const Model& model, Real max_speed, double max_wave_speed,
+                   double max_viscosity = 0);
 
 // Re-sorts the particle arrays by grid block, blocks in space order (SparseGrid::SpatialOrder);
 // results of later substeps depend on this order, so it is part of the deterministic schedule

@@ -12,6 +12,9 @@
 #include "core/collider_contact.h"
 #include "core/constitutive/corotated.h"
 #include "core/constitutive/fluid.h"
+#include "core/constitutive/neo_hookean.h"
+#include "core/constitutive/plasticine.h"
+#include "core/constitutive/sand.h"
 #include "core/constitutive/snow.h"
 #include "core/grid_update.h"
 #include "core/hot_kernel.h"
@@ -63,11 +66,35 @@ inline void CopyRows(const GridNode* src, int ni, int nj, Vec4* dst) {
     }
 }
 
+// Updates F and Jp of a Hencky-strain plastic particle (sand, plasticine) from its trial F and
+// returns P(F) F^T. Every one needs the SVD of F for its log strain.
+inline Mat3 HenckyPlasticity(const Material& mat, Mat3* f, Real* jp) {
+  Mat3 u, v;
+  Vec3 sigma;
+  Svd3(*f, &u, &sigma, &v);
+  const Real mu = mat.Mu(), lambda = mat.Lambda();
+  if (mat.type == MaterialType::kSand)
+    return sand::ReturnMapping({mu, lambda, mat.SandAlpha(), mat.SandTipStrain()}, u, sigma, v,
+                               f, jp);
+  return plasticine::ReturnMapping({mu, lambda, mat.yield_stress, mat.plastic_hardening}, u,
+                                   sigma, v, f, jp);
+}
+
 // Updates F (and Jp) of a solid particle and returns P(F) F^T; the fluid's comes from J.
 inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat3* f, Real* jp,
                                 Real j) {
-  if (mat.type == MaterialType::kFluid) return fluid::KirchhoffStress(mat.bulk_modulus, j);
+  if (mat.type == MaterialType::kFluid) {
+    if (mat.viscosity > 0)
+      return fluid::KirchhoffStress(mat.bulk_modulus, j) + fluid::ViscousStress(mat.viscosity, c, j);
+    return fluid::KirchhoffStress(mat.bulk_modulus, j);
+  }
   *f = (Mat3::Identity() + dt * c) * *f;
+  switch (mat.type) {
+    case MaterialType::kNeoHookean: return neo_hookean::KirchhoffStress(*f, mat.Mu(), mat.Lambda());
+    case MaterialType::kSand:
+    case MaterialType::kPlasticine: return HenckyPlasticity(mat, f, jp);
+    default: break;
+  }
   Real mu = mat.Mu(), lambda = mat.Lambda();
   // Hardening uses the Jp of the previous step, as the seed does.
   if (mat.type == MaterialType::kSnow) {

@@ -51,6 +51,8 @@ Status ValidateModel(const Model& m) {
     if (mat.type == MaterialType::kFluid) {
       p.Check(Finite(mat.bulk_modulus) && mat.bulk_modulus > 0, f + "bulk_modulus",
               mat.bulk_modulus, "must be > 0");
+      p.Check(Finite(mat.viscosity) && mat.viscosity >= 0, f + "viscosity", mat.viscosity,
+              "must be >= 0");
       continue;
     }
     p.Check(Finite(mat.youngs_modulus) && mat.youngs_modulus > 0, f + "youngs_modulus",
@@ -64,6 +66,18 @@ Status ValidateModel(const Model& m) {
               "is outside [0, 1)");
       p.Check(Finite(mat.theta_s) && mat.theta_s >= 0, f + "theta_s", mat.theta_s,
               "must be >= 0");
+    }
+    if (mat.type == MaterialType::kSand) {
+      p.Check(mat.friction_angle_deg > 0 && mat.friction_angle_deg <= 80, f + "friction_angle_deg",
+              mat.friction_angle_deg, "is outside (0, 80]");
+      p.Check(Finite(mat.cohesion) && mat.cohesion >= 0, f + "cohesion", mat.cohesion,
+              "must be >= 0");
+    }
+    if (mat.type == MaterialType::kPlasticine) {
+      p.Check(Finite(mat.yield_stress) && mat.yield_stress > 0, f + "yield_stress",
+              mat.yield_stress, "must be > 0");
+      p.Check(Finite(mat.plastic_hardening) && mat.plastic_hardening >= 0,
+              f + "plastic_hardening", mat.plastic_hardening, "must be >= 0");
     }
   }
   return p.ToStatus();

@@ -8,6 +8,7 @@
 
 #include "base/message_text.h"
 #include "core/scene_defaults.h"
+#include "core/solver.h"
 #include "core/validation.h"
 #include "geometry/counter_hash.h"
 #include "geometry/mesh_loader.h"
@@ -41,6 +42,7 @@ Material ToMaterial(const std::string& name, const v1::Material& m, Material bas
     case v1::Material::kFluid:
       base.type = MaterialType::kFluid;
       if (m.fluid().has_bulk_modulus()) base.bulk_modulus = Real(m.fluid().bulk_modulus());
+      if (m.fluid().has_viscosity()) base.viscosity = Real(m.fluid().viscosity());
       break;
     case v1::Material::kElastic:
       base.type = MaterialType::kElastic;
@@ -55,6 +57,31 @@ Material ToMaterial(const std::string& name, const v1::Material& m, Material bas
       if (s.has_hardening()) base.hardening = Real(s.hardening());
       if (s.has_theta_c()) base.theta_c = Real(s.theta_c());
       if (s.has_theta_s()) base.theta_s = Real(s.theta_s());
+      break;
+    }
+    case v1::Material::kSand: {
+      const v1::Sand& s = m.sand();
+      base.type = MaterialType::kSand;
+      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
+      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      if (s.has_friction_angle_deg()) base.friction_angle_deg = Real(s.friction_angle_deg());
+      if (s.has_cohesion()) base.cohesion = Real(s.cohesion());
+      break;
+    }
+    case v1::Material::kPlasticine: {
+      const v1::Plasticine& s = m.plasticine();
+      base.type = MaterialType::kPlasticine;
+      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
+      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      if (s.has_yield_stress()) base.yield_stress = Real(s.yield_stress());
+      if (s.has_hardening()) base.plastic_hardening = Real(s.hardening());
+      break;
+    }
+    case v1::Material::kNeoHookean: {
+      const v1::NeoHookean& s = m.neo_hookean();
+      base.type = MaterialType::kNeoHookean;
+      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
+      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
       break;
     }
     case v1::Material::MODEL_NOT_SET:
@@ -256,10 +283,10 @@ Status SceneBuilder::Plan() {
   if (out.has_mesh_resolution()) plan_.output.mesh_resolution = int(out.mesh_resolution());
   if (out.has_iso_level()) plan_.output.iso_level = out.iso_level();
   if (out.has_mesh_smoothing()) plan_.output.mesh_smoothing = int(out.mesh_smoothing());
-  // Materials by name: the seed's three, then the scene's.
-  std::map<std::string, NamedMaterial> named{{"fluid", {SeedFluid(), defaults::kDensity}},
-                                             {"elastic", {SeedElastic(), defaults::kDensity}},
-                                             {"snow", {SeedSnow(), defaults::kDensity}}};
+  // Materials by name: the built-in ones (the seed's three and one per new model), then the
+  // scene's.
+  std::map<std::string, NamedMaterial> named;
+  for (const Material& builtin : BuiltinMaterials()) named[builtin.name] = {builtin, defaults::kDensity};
   for (const v1::Material& sm : scene_.materials())
     named[sm.name()] = {ToMaterial(sm.name(), sm, Material{}),
                         sm.has_density() ? sm.density() : defaults::kDensity};
@@ -292,6 +319,22 @@ Status SceneBuilder::Plan() {
   return Status::Ok();
 }
 
+void SceneBuilder::WarnViscousStep(std::vector<std::string>* warnings) const {
+  const Model& m = plan_.model;
+  if (m.time_step.mode != TimeStepMode::kFixed) return;  // CFL mode keeps the bound itself
+  for (std::size_t i = 0; i < m.materials.size(); ++i) {
+    const Material& mat = m.materials[i];
+    if (mat.type != MaterialType::kFluid || mat.viscosity <= 0) continue;
+    const double bound = densities_[i] * double(m.dx) * m.dx / (kViscousStepFactor * mat.viscosity);
+    if (m.time_step.dt > bound)
+      warnings->push_back("objects[" + std::to_string(i) + "]: material \"" + mat.name +
+                          "\" with viscosity " + FormatNumber(mat.viscosity) +
+                          " Pa s needs substeps of at most rho dx^2 / (6 mu) = " +
+                          FormatNumber(bound) + " s, time.fixed.dt is " +
+                          FormatNumber(m.time_step.dt) + " s: it may blow up (time.cfl keeps the bound)");
+  }
+}
+
 Status SceneBuilder::Admit(std::vector<std::string>* warnings) {
   if (step_ != Step::kPlanned) return InternalError("SceneBuilder::Admit before Plan");
   // Meshes loaded (cheap), then admission (admission.h) before any sampling.
@@ -320,6 +363,7 @@ Status SceneBuilder::Admit(std::vector<std::string>* warnings) {
   }
   if (Status s = AdmitScene(scene_, meshes_, options_.limits, nullptr, &collider_meshes_); !s.ok())
     return s;
+  WarnViscousStep(warnings);
   // The loaded meshes are all Sample needs: embedded bytes are freed now.
   for (v1::Object& o : *scene_.mutable_objects())
     if (o.has_mesh()) o.mutable_mesh()->clear_data();

@@ -54,6 +54,8 @@ class SceneBuilder {
   Status Sample(SceneSetup* setup, std::vector<std::string>* warnings, CancelFn cancelled = {});
 
  private:
+  // Warns when a viscous fluid's substep bound rho dx^2 / (6 mu) is below the fixed dt.
+  void WarnViscousStep(std::vector<std::string>* warnings) const;
   enum class Step { kNew, kPlanned, kAdmitted, kSampled };
   v1::Scene scene_;
   SceneBuildOptions options_;

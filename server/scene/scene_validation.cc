@@ -29,6 +29,8 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
   switch (m.model_case()) {
     case v1::Material::kFluid:
       if (m.fluid().has_bulk_modulus()) Positive(p, f + ".fluid.bulk_modulus", m.fluid().bulk_modulus());
+      if (m.fluid().has_viscosity())
+        InRange(p, f + ".fluid.viscosity", m.fluid().viscosity(), 0, 1e6, false, false);
       break;
     case v1::Material::kElastic:
       CheckElasticParameters(p, f + ".elastic", m.elastic().has_youngs_modulus(),
@@ -42,6 +44,30 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
       if (s.has_hardening()) InRange(p, f + ".snow.hardening", s.hardening(), 0, 100, false, false);
       if (s.has_theta_c()) InRange(p, f + ".snow.theta_c", s.theta_c(), 0, 1, false, true);
       if (s.has_theta_s()) InRange(p, f + ".snow.theta_s", s.theta_s(), 0, 10, false, false);
+      break;
+    }
+    case v1::Material::kSand: {
+      const v1::Sand& s = m.sand();
+      CheckElasticParameters(p, f + ".sand", s.has_youngs_modulus(), s.youngs_modulus(),
+                             s.has_poisson_ratio(), s.poisson_ratio());
+      if (s.has_friction_angle_deg())
+        InRange(p, f + ".sand.friction_angle_deg", s.friction_angle_deg(), 0, 80, true, false);
+      if (s.has_cohesion()) InRange(p, f + ".sand.cohesion", s.cohesion(), 0, 1e12, false, false);
+      break;
+    }
+    case v1::Material::kPlasticine: {
+      const v1::Plasticine& s = m.plasticine();
+      CheckElasticParameters(p, f + ".plasticine", s.has_youngs_modulus(), s.youngs_modulus(),
+                             s.has_poisson_ratio(), s.poisson_ratio());
+      if (s.has_yield_stress()) Positive(p, f + ".plasticine.yield_stress", s.yield_stress());
+      if (s.has_hardening())
+        InRange(p, f + ".plasticine.hardening", s.hardening(), 0, 1e12, false, false);
+      break;
+    }
+    case v1::Material::kNeoHookean: {
+      const v1::NeoHookean& s = m.neo_hookean();
+      CheckElasticParameters(p, f + ".neo_hookean", s.has_youngs_modulus(), s.youngs_modulus(),
+                             s.has_poisson_ratio(), s.poisson_ratio());
       break;
     }
     case v1::Material::MODEL_NOT_SET:
@@ -123,12 +149,15 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
   }
   if (scene.has_gravity()) CheckVec3Finite(&p, "gravity", scene.gravity());
 
-  // Materials: the seed's three always exist; entries add or replace by name.
-  std::set<std::string> materials{"fluid", "elastic", "snow"};
+  // Materials: the built-in ones (core/material.h BuiltinMaterials) always exist; entries add
+  // or replace by name.
+  std::map<std::string, v1::Material::ModelCase> model_of{
+      {"fluid", v1::Material::kFluid},   {"elastic", v1::Material::kElastic},
+      {"snow", v1::Material::kSnow},     {"sand", v1::Material::kSand},
+      {"plasticine", v1::Material::kPlasticine}, {"neo_hookean", v1::Material::kNeoHookean}};
+  std::set<std::string> materials;
+  for (const auto& [name, model] : model_of) materials.insert(name);
   std::set<std::string> defined;
-  std::map<std::string, v1::Material::ModelCase> model_of{{"fluid", v1::Material::kFluid},
-                                                          {"elastic", v1::Material::kElastic},
-                                                          {"snow", v1::Material::kSnow}};
   for (int i = 0; i < scene.materials_size(); ++i) {
     const v1::Material& m = scene.materials(i);
     const std::string field = "materials[" + std::to_string(i) + "]";
@@ -136,7 +165,7 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
     p.Check(defined.insert(m.name()).second || m.name().empty(), field + ".name",
             Quoted(m.name()) + " is defined twice");
     p.Check(m.model_case() != v1::Material::MODEL_NOT_SET, field,
-            "needs one of fluid, elastic, snow");
+            "needs one of fluid, elastic, snow, sand, plasticine, neo_hookean");
     CheckMaterialModel(&p, field, m);
     materials.insert(m.name());
     model_of[m.name()] = m.model_case();

@@ -1,5 +1,6 @@
 // Tests for the constitutive models (seed section 2.1): weakly compressible fluid, fixed
-// corotated elasticity, and snow hardening / plasticity; plus the Lame parameters of Material.
+// corotated elasticity, and snow hardening / plasticity; the fluid's viscous stress; plus the
+// Lame parameters of Material.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -56,6 +57,30 @@ TEST(FluidStress, CompressedFluidHasNegativeIsotropicStress) {
   EXPECT_LT(MaxDiff(tau, Real(-40) * Mat3::Identity()), 1e-4) << tau;
   EXPECT_EQ(tau(0, 1), 0);
   EXPECT_EQ(tau(1, 2), 0);
+}
+
+TEST(FluidViscousStress, SimpleShearGivesMuTimesShearRate) {
+  // u_x = gamma y: C = [[0, gamma, 0], 0, 0], D = sym C, 2 mu dev D has tau_xy = mu gamma.
+  Mat3 c = Mat3::Zero();
+  c(0, 1) = 3;
+  const Mat3 tau = fluid::ViscousStress(Real(0.5), c, 1);
+  EXPECT_FLOAT_EQ(tau(0, 1), 1.5f);
+  EXPECT_FLOAT_EQ(tau(1, 0), 1.5f);
+  EXPECT_EQ(tau.diagonal(), Vec3::Zero());
+  // Kirchhoff stress: J times the Cauchy stress.
+  EXPECT_FLOAT_EQ(fluid::ViscousStress(Real(0.5), c, Real(0.9))(0, 1), 1.35f);
+}
+
+TEST(FluidViscousStress, NoneForRigidRotationOrUniformDilation) {
+  Mat3 spin = Mat3::Zero();
+  spin(0, 1) = 2;
+  spin(1, 0) = -2;
+  EXPECT_EQ(fluid::ViscousStress(10, spin, 1), Mat3::Zero());
+  EXPECT_LT(fluid::ViscousStress(10, Mat3::Identity() * Real(0.3), 1).cwiseAbs().maxCoeff(), 1e-6);
+  // Uniaxial extension: deviatoric only, trace zero.
+  const Mat3 tau = fluid::ViscousStress(1, Vec3(3, 0, 0).asDiagonal(), 1);
+  EXPECT_NEAR(tau.trace(), 0, 1e-6);
+  EXPECT_FLOAT_EQ(tau(0, 0), 4.0f);  // 2 mu (3 - 1)
 }
 
 TEST(FluidUpdateJ, ScalesByOnePlusDtTraceC) {

@@ -20,6 +20,7 @@
 #include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
 #include "session/checkpoint.h"
+#include "support/scene_run.h"
 #include "support/test_files.h"
 #include "support/test_meshes.h"
 
@@ -28,46 +29,11 @@ namespace {
 
 using test::Base64;
 
-std::string MeshDir() {
-  const char* env = std::getenv("MPM_MESH_DIR");
-  return env && *env ? env : "../shared/meshes";
-}
-
-SceneSetup Build(const std::string& json, std::vector<std::string>* warnings = nullptr) {
-  v1::Scene scene;
-  const Status parsed = ParseSceneJson(json, "test", &scene);
-  EXPECT_TRUE(parsed.ok()) << parsed.ToString();
-  std::vector<std::string> w;
-  SceneSetup setup;
-  SceneBuildOptions options;
-  options.mesh_path = {MeshDir()};
-  const Status built = BuildScene(scene, options, &setup, warnings ? warnings : &w);
-  EXPECT_TRUE(built.ok()) << built.ToString();
-  return setup;
-}
-
-// Runs `frames` frames; fails the test on a solver error.
-void Simulate(SceneSetup* setup, int frames, Workspace* ws) {
-  for (int f = 0; f < frames; ++f) {
-    const Status s = AdvanceFrame(setup->model, &setup->state, ws);
-    ASSERT_TRUE(s.ok()) << s.ToString();
-  }
-}
-void Simulate(SceneSetup* setup, int frames) {
-  Workspace ws;
-  Simulate(setup, frames, &ws);
-}
-
-Vec3d MeanPosition(const Particles& ps) {
-  Vec3d sum = Vec3d::Zero();
-  for (const Vec3& x : ps.x) sum += x.cast<double>();
-  return sum / double(ps.size());
-}
-Vec3d MeanVelocity(const Particles& ps) {
-  Vec3d sum = Vec3d::Zero();
-  for (const Vec3& v : ps.v) sum += v.cast<double>();
-  return sum / double(ps.size());
-}
+using test::BuildJson;
+using test::MeanPosition;
+using test::MeanVelocity;
+using test::MeshDir;
+using test::Simulate;
 
 // An elastic 0.1 m cube resting on a plane through (0.6, 0.3, 0.5) tilted by theta about z,
 // with friction mu; 64^3, 1/120 s frames.
@@ -94,7 +60,7 @@ std::string TiltedPlane(double theta_deg, double mu) {
 
 TEST(ColliderSceneTest, BlockSlidesDownATiltedPlaneWithCoulombsAcceleration) {
   const double theta = 30 * M_PI / 180, mu = 0.2, g = 9.8;
-  SceneSetup s = Build(TiltedPlane(30, mu));
+  SceneSetup s = BuildJson(TiltedPlane(30, mu));
   ASSERT_GT(s.state.particles.size(), 1000u);
   const Vec3d down(-std::cos(theta), -std::sin(theta), 0);  // down the slope
   const Vec3d x0 = MeanPosition(s.state.particles);
@@ -111,7 +77,7 @@ TEST(ColliderSceneTest, BlockSlidesDownATiltedPlaneWithCoulombsAcceleration) {
 }
 
 TEST(ColliderSceneTest, BlockHoldsOnAPlaneWhenTanThetaIsBelowMu) {
-  SceneSetup s = Build(TiltedPlane(30, 0.8));
+  SceneSetup s = BuildJson(TiltedPlane(30, 0.8));
   const Vec3d x0 = MeanPosition(s.state.particles);
   Simulate(&s, 24);
   // Sliding freely it would travel g sin(theta) t^2 / 2 = 98 mm in 0.2 s.
@@ -122,7 +88,7 @@ TEST(ColliderSceneTest, BlockHoldsOnAPlaneWhenTanThetaIsBelowMu) {
 }
 
 TEST(ColliderSceneTest, BallDroppedOnASphereRollsOffTheSideItWasDroppedOn) {
-  SceneSetup s = Build(R"({
+  SceneSetup s = BuildJson(R"({
     "domain": {"resolution": 48},
     "time": {"frames": 60, "fixed": {"dt": 2e-4}},
     "materials": [{"name": "ball", "density": 1000,
@@ -140,7 +106,7 @@ TEST(ColliderSceneTest, BallDroppedOnASphereRollsOffTheSideItWasDroppedOn) {
 }
 
 TEST(ColliderSceneTest, MovingBoxPushesARestingBlockUpToItsSpeed) {
-  SceneSetup s = Build(R"({
+  SceneSetup s = BuildJson(R"({
     "domain": {"resolution": 48,
                "faces": {"y_min": {"behavior": "SLIP", "friction": 0.3}}},
     "time": {"frames": 60, "fixed": {"dt": 2e-4}},
@@ -163,7 +129,7 @@ TEST(ColliderSceneTest, SpinningStickyCylinderDragsMaterialAtOmegaR) {
   // A tube of elastic material round a sticky cylinder spinning at 3 rad/s about its axis (y),
   // no gravity: the cylinder's particles are left out of the object, the rest turn with it.
   std::vector<std::string> warnings;
-  SceneSetup s = Build(R"({
+  SceneSetup s = BuildJson(R"({
     "domain": {"resolution": 48},
     "gravity": {},
     "time": {"frames": 48, "fixed": {"dt": 2e-4}},
@@ -192,7 +158,7 @@ TEST(ColliderSceneTest, SpinningStickyCylinderDragsMaterialAtOmegaR) {
 }
 
 TEST(ColliderSceneTest, PlateOneCellThickHoldsBackAFluidColumn) {
-  SceneSetup s = Build(R"({
+  SceneSetup s = BuildJson(R"({
     "domain": {"resolution": 32},
     "time": {"frames": 36, "fixed": {"dt": 2e-4}},
     "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.25, "y": 0.6, "z": 0.8}},
@@ -222,7 +188,7 @@ TEST(ColliderSceneTest, FluidPouredOnTheBunnyNeverSinksHalfACellIntoIt) {
     "colliders": [{"name": "bunny", "mesh": {"path": "bunny.obj"},
                    "transform": {"translation": {"x": 0.5, "y": 0.22, "z": 0.5}, "fit": {"size": 0.4}}}]
   })";
-  SceneSetup s = Build(json);
+  SceneSetup s = BuildJson(json);
   v1::Scene scene;
   ASSERT_TRUE(ParseSceneJson(json, "test", &scene).ok());
   TriMesh raw;
@@ -274,7 +240,7 @@ TEST(ColliderSceneTest, MeshPlateOneCellThickHoldsBackAFluidColumn) {
   // not leak through 1 dx of solid.
   const double dx = 1.0 / 32;
   const std::string obj = BoxObj(Vec3d(0.375 - dx / 2, 0, 0), Vec3d(0.375 + dx / 2, 0.9, 1.0));
-  SceneSetup s = Build(R"({
+  SceneSetup s = BuildJson(R"({
     "domain": {"resolution": 32},
     "time": {"frames": 36, "fixed": {"dt": 2e-4}},
     "objects": [{"name": "water", "material": "fluid", "box": {"size": {"x": 0.25, "y": 0.6, "z": 0.8}},
@@ -313,7 +279,7 @@ std::string MovingScene() {
 }
 
 TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
-  SceneSetup one = Build(MovingScene()), two = Build(MovingScene());
+  SceneSetup one = BuildJson(MovingScene()), two = BuildJson(MovingScene());
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   Simulate(&one, 12);
@@ -330,11 +296,11 @@ TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
 TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
   // What recovery does: the model from the scene again, the state from the checkpoint file's
   // bytes (session/checkpoint.h).
-  SceneSetup straight = Build(MovingScene());
+  SceneSetup straight = BuildJson(MovingScene());
   Simulate(&straight, 5);
   const std::string checkpoint = EncodeCheckpoint(straight.state);
   Simulate(&straight, 7);
-  SceneSetup resumed = Build(MovingScene());
+  SceneSetup resumed = BuildJson(MovingScene());
   ASSERT_TRUE(DecodeCheckpoint(checkpoint, "checkpoint", &resumed.state).ok());
   EXPECT_EQ(resumed.state.frame, 5);
   Simulate(&resumed, 7);
