@@ -4,6 +4,9 @@ foreach(name admission collider_scene object_transform scene_json scene_validati
 endforeach()
 # The collider tests resume a run from checkpoint bytes as recovery does (session/checkpoint.h).
 target_link_libraries(collider_scene_test PRIVATE mpm_session)
+# The materials in motion (plasticine, Neo-Hookean, viscous fluid), resumed from checkpoints too.
+mpm_add_test(material_scene_test material_scene_test.cc mpm_scene)
+target_link_libraries(material_scene_test PRIVATE mpm_session)
 mpm_add_test(mesh_resolver_test mesh_resolver_test.cc mpm_scene)
 target_compile_definitions(mesh_resolver_test PRIVATE
   MPM_MESH_RESOLVER_CASES="${CMAKE_CURRENT_SOURCE_DIR}/mesh_resolver_cases.txt")
