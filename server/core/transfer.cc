@@ -66,23 +66,37 @@ inline void CopyRows(const GridNode* src, int ni, int nj, Vec4* dst) {
     }
 }
 
+// A material's constants that the stress needs, derived once per run of particles that share
+// it (a block's particles mostly do): the sand cone's slope takes a sine.
+struct StressConstants {
+  int material = -1;  // index into Model::materials these are for
+  Real mu = 0, lambda = 0;  // Lame parameters, Pa
+  sand::Cone cone;
+  plasticine::Yield yield;
+};
+
+inline void DeriveConstants(const Material& mat, int index, StressConstants* k) {
+  k->material = index;
+  k->mu = mat.Mu();
+  k->lambda = mat.Lambda();
+  if (mat.type == MaterialType::kSand) k->cone = {k->mu, k->lambda, mat.SandAlpha(), mat.SandTipStrain()};
+  if (mat.type == MaterialType::kPlasticine)
+    k->yield = {k->mu, k->lambda, mat.yield_stress, mat.plastic_hardening};
+}
+
 // Updates F and Jp of a Hencky-strain plastic particle (sand, plasticine) from its trial F and
 // returns P(F) F^T. Every one needs the SVD of F for its log strain.
-inline Mat3 HenckyPlasticity(const Material& mat, Mat3* f, Real* jp) {
+inline Mat3 HenckyPlasticity(const Material& mat, const StressConstants& k, Mat3* f, Real* jp) {
   Mat3 u, v;
   Vec3 sigma;
   Svd3(*f, &u, &sigma, &v);
-  const Real mu = mat.Mu(), lambda = mat.Lambda();
-  if (mat.type == MaterialType::kSand)
-    return sand::ReturnMapping({mu, lambda, mat.SandAlpha(), mat.SandTipStrain()}, u, sigma, v,
-                               f, jp);
-  return plasticine::ReturnMapping({mu, lambda, mat.yield_stress, mat.plastic_hardening}, u,
-                                   sigma, v, f, jp);
+  if (mat.type == MaterialType::kSand) return sand::ReturnMapping(k.cone, u, sigma, v, f, jp);
+  return plasticine::ReturnMapping(k.yield, u, sigma, v, f, jp);
 }
 
 // Updates F (and Jp) of a solid particle and returns P(F) F^T; the fluid's comes from J.
-inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat3* f, Real* jp,
-                                Real j) {
+inline Mat3 StressAndPlasticity(const Material& mat, const StressConstants& k, Real dt,
+                                const Mat3& c, Mat3* f, Real* jp, Real j) {
   if (mat.type == MaterialType::kFluid) {
     if (mat.viscosity > 0)
       return fluid::KirchhoffStress(mat.bulk_modulus, j) + fluid::ViscousStress(mat.viscosity, c, j);
@@ -90,12 +104,12 @@ inline Mat3 StressAndPlasticity(const Material& mat, Real dt, const Mat3& c, Mat
   }
   *f = (Mat3::Identity() + dt * c) * *f;
   switch (mat.type) {
-    case MaterialType::kNeoHookean: return neo_hookean::KirchhoffStress(*f, mat.Mu(), mat.Lambda());
+    case MaterialType::kNeoHookean: return neo_hookean::KirchhoffStress(*f, k.mu, k.lambda);
     case MaterialType::kSand:
-    case MaterialType::kPlasticine: return HenckyPlasticity(mat, f, jp);
+    case MaterialType::kPlasticine: return HenckyPlasticity(mat, k, f, jp);
     default: break;
   }
-  Real mu = mat.Mu(), lambda = mat.Lambda();
+  Real mu = k.mu, lambda = k.lambda;
   // Hardening uses the Jp of the previous step, as the seed does.
   if (mat.type == MaterialType::kSnow) {
     const Real h = snow::Hardening(mat.hardening, *jp);
@@ -132,10 +146,13 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   for (int i = pb.lo[0]; i < pb.hi[0]; ++i)
     for (int j = pb.lo[1]; j < pb.hi[1]; ++j)
       for (int k = 0; k < kLocal; ++k) local[i][j][k].setZero();
+  StressConstants constants;
   for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
     const std::uint32_t p = order[oi];
     const Material& mat = model.materials[ps.material[p]];
-    const Mat3 tau = StressAndPlasticity(mat, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
+    if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+    const Mat3 tau =
+        StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
     if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
         p < fault->particle)
       *fault = {p, "non-finite deformation gradient"};

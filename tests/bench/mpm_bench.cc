@@ -10,7 +10,10 @@
 //            into 0.3 m, on the floor at the centre, where seed-late's fluid has spread): the
 //            collider's cost per substep against the line before it; also prints the time
 //            its signed distance field takes to build
-// Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|rock|all] [--warmup N]
+//   materials  the seed scene's particles with every object made of one model in turn (elastic,
+//            snow, fluid, viscous fluid, sand, plasticine, neo_hookean): the cost of a particle
+//            of each model, and its ratio to an elastic one's in the same run
+// Usage: mpm_bench [--scenario seed|seed-late|seed-anim|dam|seed512|rock|materials|all] [--warmup N]
 //                  [--substeps N] [--threads 1,2] [--mesh-path DIR] [--scenes DIR]
 //                  [--seed-frames N] [--state-cache FILE] [--split]
 // By default P2G, the grid update and G2P run as one pass, as in the solver ("transfers");
@@ -70,7 +73,10 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
+// Times `setup` for each thread count of opt; `ms`, when given, receives the median ms per
+// substep of each.
+int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt,
+        std::vector<double>* ms_out = nullptr) {
   if (mpm::Status s = mpm::ValidateModel(setup.model); !s.ok()) {
     std::fprintf(stderr, "%s: %s\n", name, s.ToString().c_str());
     return 1;
@@ -102,6 +108,7 @@ int Run(const char* name, const mpm::SceneSetup& setup, const Options& opt) {
     }
     const double n = double(state.particles.size());
     const double ms = Median(total);
+    if (ms_out) ms_out->push_back(ms);
     std::printf(
         "%-8s threads=%d particles=%.0f blocks=%d pblocks=%zu  %.3f ms/substep  %.2f M particle-substeps/s"
         "  %s\n",
@@ -242,6 +249,29 @@ int main(int argc, char** argv) {
                 1e3 * secs / double(seed.state.substep),
                 StageSplit(opt.split, per * ws.times.bin, per * ws.times.p2g, per * ws.times.grid,
                            per * ws.times.g2p).c_str());
+  }
+  if (wants("materials")) {
+    // Every object of the seed scene made of the built-in material `model` (or "honey", a fluid
+    // with viscosity 0.05 Pa s, below its fixed dt's bound): same particles, same substeps.
+    std::vector<double> elastic_ms;
+    for (const char* model : {"elastic", "snow", "fluid", "honey", "sand", "plasticine", "neo_hookean"}) {
+      mpm::SceneSetup setup;
+      load("seed.json", 1, &setup, [&](mpm::v1::Scene* spec) {
+        mpm::v1::Material* honey = spec->add_materials();
+        honey->set_name("honey");
+        honey->mutable_fluid()->set_viscosity(0.05);
+        for (mpm::v1::Object& o : *spec->mutable_objects()) {
+          o.set_material(model);
+          o.clear_material_overrides();
+        }
+      });
+      std::vector<double> ms;
+      rc |= Run((std::string("mat-") + model).c_str(), setup, opt, &ms);
+      if (elastic_ms.empty()) elastic_ms = ms;
+      for (std::size_t t = 0; t < ms.size() && t < elastic_ms.size(); ++t)
+        std::printf("  %s threads=%d: %.2f x an elastic particle's cost\n", model, opt.threads[t],
+                    ms[t] / elastic_ms[t]);
+    }
   }
   if (wants("dam")) {
     mpm::SceneSetup dam;

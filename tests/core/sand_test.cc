@@ -87,7 +87,7 @@ TEST(Sand, PureTensionProjectsToTheTip) {
   const sand::Cone cone = ConeOf(SandMaterial(35));
   for (const Vec3 stretch : {Vec3(1.01, 1.01, 1.01), Vec3(1.05, 1, 1), Vec3(1.2, 0.95, 1.1)}) {
     Vec3 eps = hencky::Strain(stretch);
-    EXPECT_TRUE(sand::Project(cone, &eps));
+    EXPECT_EQ(sand::Project(cone, &eps), sand::Case::kTip);
     EXPECT_EQ(eps, Vec3::Zero()) << stretch.transpose();
     Mat3 f = SomeRotation() * stretch.asDiagonal();
     Real jp = 1;
@@ -110,7 +110,7 @@ TEST(Sand, ReturnMappingLandsOnTheConeAndIsIdempotent) {
         eps += Vec3::Constant(Real(vol(rng)) - eps.sum() / 3);
         const bool outside = Yield(cone, eps) > 0;
         const Vec3 trial = eps;
-        const bool moved = sand::Project(cone, &eps);
+        const bool moved = sand::Project(cone, &eps) != sand::Case::kInside;
         EXPECT_EQ(moved, outside);
         if (!moved) {
           EXPECT_EQ(eps, trial);
@@ -135,15 +135,15 @@ TEST(Sand, CohesionMovesTheTipToCCotPhi) {
   const Material m = SandMaterial(30, 0.2, 100);
   const sand::Cone cone = ConeOf(m);
   Vec3 eps = Vec3::Constant(Real(0.05));  // far in tension
-  ASSERT_TRUE(sand::Project(cone, &eps));
+  ASSERT_EQ(sand::Project(cone, &eps), sand::Case::kTip);
   const Vec3 tau = hencky::PrincipalStress(eps, cone.mu, cone.lambda);
   const double c_cot_phi = 100 / std::tan(30 * M_PI / 180);
   for (int d = 0; d < 3; ++d) EXPECT_NEAR(tau(d), c_cot_phi, 1e-3 * c_cot_phi);
   // A small tension below the tip stays elastic with cohesion, not without.
   const Vec3 small = Vec3(Real(1e-3), Real(1e-3), Real(1e-3));
   Vec3 with = small, without = small;
-  EXPECT_FALSE(sand::Project(cone, &with));
-  EXPECT_TRUE(sand::Project(ConeOf(SandMaterial(30)), &without));
+  EXPECT_EQ(sand::Project(cone, &with), sand::Case::kInside);
+  EXPECT_EQ(sand::Project(ConeOf(SandMaterial(30)), &without), sand::Case::kTip);
 }
 
 TEST(Sand, VolumeCorrectionLetsPulledApartSandCompressBackWithoutStress) {

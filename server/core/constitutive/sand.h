@@ -31,33 +31,44 @@ struct Cone {
   Real tip = 0;             // log strain of the tip per axis (Material::SandTipStrain)
 };
 
-// Projects the principal log strain `eps` onto the Drucker-Prager cone; returns true when it
-// moved (cases II and III).
-inline bool Project(const Cone& cone, Vec3* eps) {
+enum class Case { kInside, kTip, kShear };  // Klar's cases I, II, III
+
+// Projects the principal log strain `eps` onto the Drucker-Prager cone; returns which case.
+inline Case Project(const Cone& cone, Vec3* eps) {
   const Vec3 e = *eps - Vec3::Constant(cone.tip);
   const Real trace = e.sum();
   if (trace >= 0) {  // case II: expansion, to the tip
     *eps = Vec3::Constant(cone.tip);
-    return true;
+    return Case::kTip;
   }
   const Vec3 e_hat = e - Vec3::Constant(trace / 3);
   const Real e_hat_norm = e_hat.norm();
   const Real delta_gamma =
       e_hat_norm + (3 * cone.lambda + 2 * cone.mu) / (2 * cone.mu) * cone.alpha * trace;
-  if (delta_gamma <= 0 || e_hat_norm <= 0) return false;  // case I: inside the cone
+  if (delta_gamma <= 0 || e_hat_norm <= 0) return Case::kInside;  // case I
   *eps = e - (delta_gamma / e_hat_norm) * e_hat + Vec3::Constant(cone.tip);  // case III
-  return true;
+  return Case::kShear;
 }
 
 // One substep's plasticity of a sand particle given the trial F = U diag(sigma) V^T: updates
 // *f and the plastic volume ratio *jp, and returns the Kirchhoff stress tau in Pa.
+// log Jp grows by tr(eps_trial) - tr(eps_new): cases I and III keep the corrected trace, so
+// they give all of log Jp back (Jp = 1); only the tip takes volume away.
 inline Mat3 ReturnMapping(const Cone& cone, const Mat3& u, const Vec3& sigma, const Mat3& v,
                           Mat3* f, Real* jp) {
   const Vec3 eps_trial = hencky::Strain(sigma);
-  Vec3 eps = eps_trial + Vec3::Constant(std::log(*jp) / 3);  // Tampubolon Sec. 4.3.1
-  Project(cone, &eps);
-  *jp *= std::exp(eps_trial.sum() - eps.sum());
-  *f = hencky::DeformationFromStrain(u, eps, v);
+  Vec3 eps = eps_trial;
+  const bool corrected = *jp != 1;
+  if (corrected) eps += Vec3::Constant(std::log(*jp) / 3);  // Tampubolon Sec. 4.3.1
+  const Case c = Project(cone, &eps);
+  const bool clamped = (sigma.array() < hencky::kMinStretch).any();
+  if (c == Case::kTip) {
+    *jp *= std::exp(eps_trial.sum() - 3 * cone.tip);
+    *f = cone.tip == 0 ? Mat3(u * v.transpose()) : hencky::DeformationFromStrain(u, eps, v);
+    return hencky::KirchhoffStress(u, hencky::PrincipalStress(eps, cone.mu, cone.lambda));
+  }
+  *jp = 1;
+  if (c == Case::kShear || corrected || clamped) *f = hencky::DeformationFromStrain(u, eps, v);
   return hencky::KirchhoffStress(u, hencky::PrincipalStress(eps, cone.mu, cone.lambda));
 }
 
