@@ -1,9 +1,12 @@
-foreach(name admission collider_scene object_transform scene_json scene_validation scene_builder scene_objects)
+foreach(name admission collider_scene material_sand object_transform scene_json scene_validation scene_builder scene_objects)
   mpm_add_test(${name}_test ${name}_test.cc mpm_scene)
   target_compile_definitions(${name}_test PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 endforeach()
-# The collider tests resume a run from checkpoint bytes as recovery does (session/checkpoint.h).
-target_link_libraries(collider_scene_test PRIVATE mpm_session)
+# The collider and sand tests resume a run from checkpoint bytes as recovery does
+# (session/checkpoint.h).
+foreach(name collider_scene material_sand)
+  target_link_libraries(${name}_test PRIVATE mpm_session)
+endforeach()
 mpm_add_test(mesh_resolver_test mesh_resolver_test.cc mpm_scene)
 target_compile_definitions(mesh_resolver_test PRIVATE
   MPM_MESH_RESOLVER_CASES="${CMAKE_CURRENT_SOURCE_DIR}/mesh_resolver_cases.txt")
