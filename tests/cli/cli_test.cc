@@ -362,3 +362,49 @@ TEST_F(CliTest, ClearErrorsAndExitCodes) {
 
 }  // namespace
 }  // namespace mpm
+
+namespace mpm {
+namespace {
+
+// One object of each model beyond the seed's: mpmctl status and the manifest name them.
+TEST_F(CliTest, StatusAndManifestNameTheNewMaterialModels) {
+  const fs::path scene = *dir_ / "models.json";
+  std::ofstream(scene) << R"({
+  "name": "cli-models",
+  "domain": {"resolution": 24},
+  "time": {"frames": 2, "cfl": {}},
+  "materials": [{"name": "honey", "fluid": {"viscosity": 0.05}},
+                {"name": "clay", "plasticine": {"yield_stress": 50}}],
+  "objects": [
+    {"name": "pile", "material": "sand", "box": {"size": {"x": 0.2, "y": 0.2, "z": 0.2}},
+     "transform": {"translation": {"x": 0.3, "y": 0.3, "z": 0.5}}},
+    {"name": "lump", "material": "clay", "box": {"size": {"x": 0.2, "y": 0.2, "z": 0.2}},
+     "transform": {"translation": {"x": 0.7, "y": 0.3, "z": 0.5}}},
+    {"name": "ball", "material": "neo_hookean", "sphere": {"radius": 0.1},
+     "transform": {"translation": {"x": 0.3, "y": 0.7, "z": 0.5}}},
+    {"name": "drop", "material": "honey", "sphere": {"radius": 0.1},
+     "transform": {"translation": {"x": 0.7, "y": 0.7, "z": 0.5}}}
+  ]
+})";
+  const std::string id = Submit(scene.string());
+  ASSERT_FALSE(id.empty());
+  CommandResult r = RunCommand(Ctl("watch " + id));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = RunCommand(Ctl("status " + id));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("object: pile (sand, sand,"));
+  EXPECT_THAT(r.out, HasSubstr("object: lump (clay, plasticine,"));
+  EXPECT_THAT(r.out, HasSubstr("object: ball (neo_hookean, neo_hookean,"));
+  EXPECT_THAT(r.out, HasSubstr("object: drop (honey, fluid,"));
+  const fs::path out = *dir_ / "models_frames";
+  r = RunCommand(Ctl("-q frames " + id + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string manifest = testing::ReadAll(out / "manifest.json");
+  for (const char* type : {"sand", "plasticine", "neo_hookean", "fluid"})
+    EXPECT_THAT(manifest, HasSubstr(std::string("\"material_type\": \"") + type + "\"")) << type;
+  EXPECT_THAT(manifest, HasSubstr(R"("name": "clay",
+      "type": "plasticine")"));
+}
+
+}  // namespace
+}  // namespace mpm

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mpm_client
-from conftest import MESH_DIR, long_scene, small_scene
+from conftest import MESH_DIR, box, long_scene, small_scene
 from test_scene import CUBE_OBJ, mesh_object
 
 
@@ -218,3 +218,21 @@ def test_stopping_iteration_early_cancels_the_stream(client, completed):
     assert next(it).index == 0
     it.close()  # the call is cancelled; the next stream works as usual
     assert [f.index for f in s.frames(from_frame=5)] == [5, 6]
+
+
+def test_objects_name_the_new_material_models(client):
+    scene = small_scene(frames=2, meshing=False, attributes=("MATERIAL",), objects=[
+        box("pile", "sand", size=0.2, at=(0.3, 0.3, 0.5)),
+        box("lump", "clay", size=0.2, at=(0.7, 0.3, 0.5)),
+        box("ball", "neo_hookean", size=0.2, at=(0.3, 0.7, 0.5)),
+        box("drop", "honey", size=0.2, at=(0.7, 0.7, 0.5))])
+    scene["materials"] = [{"name": "honey", "fluid": {"viscosity": 0.05}},
+                          {"name": "clay", "plasticine": {"yield_stress": 50, "hardening": 10}}]
+    s = client.submit(scene)
+    s.wait()
+    assert s.state == "COMPLETED", s.error
+    assert [(o.name, o.material, o.material_model) for o in s.objects] == [
+        ("pile", "sand", "sand"), ("lump", "clay", "plasticine"),
+        ("ball", "neo_hookean", "neo_hookean"), ("drop", "honey", "fluid")]
+    last = list(s.frames())[-1]
+    assert np.bincount(last.material).tolist() == [o.particles for o in s.objects]

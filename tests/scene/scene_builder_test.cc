@@ -297,7 +297,8 @@ TEST(SceneBuilderTest, MaterialOverridesArePerObject) {
 }
 
 TEST(SceneBuilderTest, ExampleScenesBuild) {
-  for (const char* file : {"default.json", "snowball-wall.json", "jelly-cubes.json"}) {
+  for (const char* file : {"default.json", "snowball-wall.json", "jelly-cubes.json",
+                           "sandcastle.json", "clay.json", "honey.json"}) {
     SceneSetup s;
     const Status st = BuildFile(file, &s);
     EXPECT_TRUE(st.ok()) << file << ": " << st.ToString();

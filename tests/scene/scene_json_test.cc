@@ -60,7 +60,8 @@ TEST(SceneJsonTest, MalformedJsonAndMissingFileAreClearErrors) {
 TEST(SceneJsonTest, EveryExampleSceneParses) {
   for (const char* file : {"seed.json", "seed-volume.json", "default.json", "dam-break.json",
                            "snowball-wall.json", "jelly-cubes.json", "dam-obstacle.json",
-                           "paddle.json", "ramp.json"}) {
+                           "paddle.json", "ramp.json", "sandcastle.json", "clay.json",
+                           "honey.json"}) {
     v1::Scene scene;
     const Status s = LoadSceneFile(std::string(MPM_SCENES_DIR) + "/" + file, &scene);
     EXPECT_TRUE(s.ok()) << file << ": " << s.ToString();

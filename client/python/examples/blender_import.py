@@ -8,8 +8,8 @@ DIR is a folder `mpmctl frames` (or `mpmctl submit --out`) wrote: manifest.json 
 frame_XXXX_<object>.obj per object and per collider per frame. Each scene object and collider
 becomes a collection holding one Blender object per exported frame, shown only from its frame
 until the next exported one (keyframed hide_viewport / hide_render), with one material per
-scene object (coloured by its material type: fluid blue, elastic red, snow white; colliders
-grey). Blender frame numbers are the
+scene object (coloured by its material type: fluid blue, elastic red, snow white, sand tan,
+plasticine terracotta, neo_hookean green; colliders grey). Blender frame numbers are the
 simulation's frame indices; the scene's fps follows the manifest's frame_duration. The scene's
 +y up becomes Blender's +z up, as Blender's own OBJ importer does ((x, y, z) -> (x, -z, y)).
 
@@ -29,7 +29,9 @@ import numpy as np
 from mathutils import Vector
 
 COLOURS = {"fluid": (0.10, 0.35, 0.90, 1.0), "elastic": (0.85, 0.20, 0.15, 1.0),
-           "snow": (0.92, 0.94, 0.97, 1.0), "collider": (0.35, 0.35, 0.38, 1.0)}
+           "snow": (0.92, 0.94, 0.97, 1.0), "sand": (0.80, 0.66, 0.42, 1.0),
+           "plasticine": (0.72, 0.36, 0.22, 1.0), "neo_hookean": (0.20, 0.70, 0.30, 1.0),
+           "collider": (0.35, 0.35, 0.38, 1.0)}
 
 
 def parse_args():
