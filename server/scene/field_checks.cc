@@ -24,6 +24,10 @@ void Positive(Problems* p, const std::string& field, double v) {
   p->Check(std::isfinite(v) && v > 0, field, Num(v) + " must be > 0");
 }
 
+void NonNegative(Problems* p, const std::string& field, double v) {
+  p->Check(std::isfinite(v) && v >= 0, field, Num(v) + " must be >= 0");
+}
+
 void CheckVec3Finite(Problems* p, const std::string& field, const v1::Vec3& v) {
   p->Check(std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()), field,
            "must be finite");

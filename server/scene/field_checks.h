@@ -14,7 +14,8 @@ std::string Quoted(const std::string& s);  // "s", capped as CapEcho does
 // v in [lo, hi] (lo_open: (lo, ...; hi_open: ..., hi)), and finite.
 void InRange(Problems* p, const std::string& field, double v, double lo, double hi, bool lo_open,
              bool hi_open);
-void Positive(Problems* p, const std::string& field, double v);  // finite and > 0
+void Positive(Problems* p, const std::string& field, double v);     // finite and > 0
+void NonNegative(Problems* p, const std::string& field, double v);  // finite and >= 0
 void CheckVec3Finite(Problems* p, const std::string& field, const v1::Vec3& v);
 void CheckWall(Problems* p, const std::string& field, const v1::Wall& w);  // friction in [0, 10]
 // Exactly one of path and data; format with data. `field` names the MeshShape.

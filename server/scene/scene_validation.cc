@@ -52,7 +52,7 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
                              s.has_poisson_ratio(), s.poisson_ratio());
       if (s.has_friction_angle_deg())
         InRange(p, f + ".sand.friction_angle_deg", s.friction_angle_deg(), 0, 80, true, false);
-      if (s.has_cohesion()) InRange(p, f + ".sand.cohesion", s.cohesion(), 0, 1e12, false, false);
+      if (s.has_cohesion()) NonNegative(p, f + ".sand.cohesion", s.cohesion());
       break;
     }
     case v1::Material::kPlasticine: {
@@ -60,8 +60,7 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
       CheckElasticParameters(p, f + ".plasticine", s.has_youngs_modulus(), s.youngs_modulus(),
                              s.has_poisson_ratio(), s.poisson_ratio());
       if (s.has_yield_stress()) Positive(p, f + ".plasticine.yield_stress", s.yield_stress());
-      if (s.has_hardening())
-        InRange(p, f + ".plasticine.hardening", s.hardening(), 0, 1e12, false, false);
+      if (s.has_hardening()) NonNegative(p, f + ".plasticine.hardening", s.hardening());
       break;
     }
     case v1::Material::kNeoHookean: {

@@ -81,6 +81,22 @@ TEST(SolverTest, FixedPolicySplitsFrameIntoEqualSubsteps) {
   EXPECT_EQ(s.time, 2.0 / 120);
 }
 
+TEST(SolverTest, CflPolicyKeepsTheViscousBound) {
+  Model model = SmallModel();
+  model.time_step.mode = TimeStepMode::kCfl;
+  State s = MixedScene(model);
+  EXPECT_EQ(MaxKinematicViscosity(model, s), 0);  // no viscous fluid
+  for (Material& m : model.materials)
+    if (m.type == MaterialType::kFluid) m.viscosity = 3;
+  // nu = mu V0 / m = mu / rho.
+  const double rho = double(s.particles.mass[0]) / double(s.particles.vol0[0]);
+  EXPECT_NEAR(MaxKinematicViscosity(model, s), 3 / rho, 1e-6 * 3 / rho);
+  const double nu = 1;
+  EXPECT_DOUBLE_EQ(CflTimeStep(model, 0, 0, nu), std::min(model.time_step.dt_max,
+                                                          double(model.dx) * model.dx / (6 * nu)));
+  EXPECT_DOUBLE_EQ(CflTimeStep(model, 0, 0, 1e-12), model.time_step.dt_max);
+}
+
 TEST(SolverTest, CflPolicyRespectsWaveSpeedAndLandsOnFrames) {
   Model model = SmallModel();
   model.time_step.mode = TimeStepMode::kCfl;

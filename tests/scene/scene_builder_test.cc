@@ -296,6 +296,66 @@ TEST(SceneBuilderTest, MaterialOverridesArePerObject) {
   EXPECT_EQ(s.model.time_step.mode, TimeStepMode::kCfl);
 }
 
+TEST(SceneBuilderTest, NewMaterialParametersReachTheMaterialTable) {
+  v1::Scene scene;
+  ASSERT_TRUE(ParseSceneJson(R"({"domain": {"resolution": 32},
+    "materials": [{"name": "wet_sand", "sand": {"youngs_modulus": 1e5, "poisson_ratio": 0.3,
+                                                  "friction_angle_deg": 35, "cohesion": 20}},
+                  {"name": "clay", "plasticine": {"yield_stress": 40, "hardening": 7}},
+                  {"name": "honey", "fluid": {"viscosity": 0.5}}],
+    "objects": [{"name": "a", "material": "wet_sand", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.3, "y": 0.5, "z": 0.5}},
+                 "material_overrides": {"sand": {"friction_angle_deg": 25}}},
+                {"name": "b", "material": "clay", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.7, "y": 0.5, "z": 0.5}}},
+                {"name": "c", "material": "neo_hookean", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.5, "y": 0.2, "z": 0.5}}},
+                {"name": "d", "material": "honey", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.5, "y": 0.8, "z": 0.5}}}]})", "test", &scene)
+                  .ok());
+  SceneSetup s;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(BuildScene(scene, Options(), &s, &warnings).ok());
+  const auto& m = s.model.materials;
+  ASSERT_EQ(m.size(), 4u);
+  EXPECT_EQ(m[0].type, MaterialType::kSand);
+  EXPECT_EQ(m[0].friction_angle_deg, 25);  // the override
+  EXPECT_EQ(m[0].cohesion, 20);
+  EXPECT_FLOAT_EQ(m[0].poisson_ratio, 0.3f);
+  EXPECT_EQ(m[1].type, MaterialType::kPlasticine);
+  EXPECT_EQ(m[1].yield_stress, 40);
+  EXPECT_EQ(m[1].plastic_hardening, 7);
+  EXPECT_EQ(m[2].type, MaterialType::kNeoHookean);
+  EXPECT_EQ(m[2].youngs_modulus, 5000);  // the built-in default
+  EXPECT_EQ(m[3].type, MaterialType::kFluid);
+  EXPECT_EQ(m[3].viscosity, 0.5f);
+  // The default fixed dt (1e-4 s) keeps honey's bound rho dx^2 / (6 mu) = 3.26e-4 s (rho = 1,
+  // dx = 1/32): no warning.
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+}
+
+TEST(SceneBuilderTest, AFixedStepAboveTheViscousBoundWarnsNamingTheObject) {
+  // rho = 1, dx = 1/32, mu = 10 Pa s: dt <= dx^2 / 60 = 1.6276e-5 s, below the fixed 1e-4 s.
+  SceneSetup s;
+  v1::Scene scene;
+  ASSERT_TRUE(ParseSceneJson(R"({"domain": {"resolution": 32},
+    "materials": [{"name": "tar", "fluid": {"viscosity": 10}}],
+    "objects": [{"name": "o", "material": "tar", "sphere": {"radius": 0.1},
+                 "transform": {"translation": {"x": 0.5, "y": 0.5, "z": 0.5}}}]})", "test", &scene)
+                  .ok());
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(BuildScene(scene, Options(), &s, &warnings).ok());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_THAT(warnings[0], HasSubstr("objects[0]: material \"tar\" with viscosity 10 Pa s needs "
+                                     "substeps of at most rho dx^2 / (6 mu) = 1.6276e-05 s"));
+  EXPECT_THAT(warnings[0], HasSubstr("time.fixed.dt is 0.0001 s"));
+  // In CFL mode the bound is kept, no warning.
+  scene.mutable_time()->mutable_cfl();
+  warnings.clear();
+  ASSERT_TRUE(BuildScene(scene, Options(), &s, &warnings).ok());
+  EXPECT_TRUE(warnings.empty());
+}
+
 TEST(SceneBuilderTest, ExampleScenesBuild) {
   for (const char* file : {"default.json", "snowball-wall.json", "jelly-cubes.json",
                            "sandcastle.json", "clay.json", "honey.json"}) {

@@ -250,3 +250,47 @@ TEST(SceneValidationTest, CollidersAboveTheLimitAreResourceExhausted) {
 
 }  // namespace
 }  // namespace mpm
+
+namespace mpm {
+namespace {
+
+TEST(SceneValidationTest, NewMaterialModelsNameTheirBadFields) {
+  const v1::Scene scene = Parse(R"({
+    "materials": [{"name": "s", "sand": {"friction_angle_deg": 0, "cohesion": -1, "poisson_ratio": 0.6}},
+                  {"name": "p", "plasticine": {"yield_stress": 0, "hardening": -5}},
+                  {"name": "n", "neo_hookean": {"youngs_modulus": -1}},
+                  {"name": "h", "fluid": {"viscosity": -0.1}},
+                  {"name": "x", "sand": {"friction_angle_deg": 85}}],
+    "objects": [{"name": "a", "material": "sand", "sphere": {"radius": 0.1},
+                 "material_overrides": {"plasticine": {"yield_stress": 10}}},
+                {"name": "b", "material": "neo_hookean", "sphere": {"radius": 0.1},
+                 "material_overrides": {"neo_hookean": {"poisson_ratio": 0.5}}}]
+  })");
+  const Status s = ValidateScene(scene, SceneLimits{});
+  ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
+  for (const char* expected : {
+           "materials[0].sand.friction_angle_deg: 0 is outside (0, 80]",
+           "materials[0].sand.cohesion: -1 must be >= 0",
+           "materials[0].sand.poisson_ratio: 0.6 is outside [0, 0.5)",
+           "materials[1].plasticine.yield_stress: 0 must be > 0",
+           "materials[1].plasticine.hardening: -5 must be >= 0",
+           "materials[2].neo_hookean.youngs_modulus: -1 must be > 0",
+           "materials[3].fluid.viscosity: -0.1 is outside [0, 1000000]",
+           "materials[4].sand.friction_angle_deg: 85 is outside (0, 80]",
+           "objects[0].material_overrides: model differs from material \"sand\"",
+           "objects[1].material_overrides.neo_hookean.poisson_ratio: 0.5 is outside [0, 0.5)",
+       })
+    EXPECT_THAT(s.message(), HasSubstr(expected));
+}
+
+TEST(SceneValidationTest, TheNewModelsExistByName) {
+  EXPECT_TRUE(ValidateScene(Parse(R"({"objects": [
+      {"name": "a", "material": "sand", "sphere": {"radius": 0.1}},
+      {"name": "b", "material": "plasticine", "sphere": {"radius": 0.1},
+       "material_overrides": {"plasticine": {"yield_stress": 5}}},
+      {"name": "c", "material": "neo_hookean", "sphere": {"radius": 0.1}}]})"),
+                            SceneLimits{}).ok());
+}
+
+}  // namespace
+}  // namespace mpm
