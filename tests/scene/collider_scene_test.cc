@@ -10,7 +10,6 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include "core/solver.h"
 #include "geometry/mesh_loader.h"
@@ -19,7 +18,6 @@
 #include "scene/scene_builder.h"
 #include "scene/scene_colliders.h"
 #include "scene/scene_json.h"
-#include "session/checkpoint.h"
 #include "support/scene_run.h"
 #include "support/test_files.h"
 #include "support/test_meshes.h"
@@ -279,34 +277,17 @@ std::string MovingScene() {
 }
 
 TEST(ColliderSceneTest, BitwiseTheSameForOneAndTwoThreads) {
-  SceneSetup one = BuildJson(MovingScene()), two = BuildJson(MovingScene());
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  Simulate(&one, 12);
-  omp_set_num_threads(std::max(2, threads));
-  Simulate(&two, 12);
-  omp_set_num_threads(threads);
-  ASSERT_EQ(one.state.particles.size(), two.state.particles.size());
-  for (std::size_t p = 0; p < one.state.particles.size(); ++p) {
-    ASSERT_EQ(one.state.particles.x[p], two.state.particles.x[p]) << p;
-    ASSERT_EQ(one.state.particles.v[p], two.state.particles.v[p]) << p;
-  }
+  SceneSetup one, two;
+  test::RunOnOneAndTwoThreads(MovingScene(), 12, &one, &two);
+  test::ExpectSameParticles(one.state.particles, two.state.particles);
 }
 
 TEST(ColliderSceneTest, ARebuiltSceneResumesACheckpointBitForBit) {
   // What recovery does: the model from the scene again, the state from the checkpoint file's
   // bytes (session/checkpoint.h).
-  SceneSetup straight = BuildJson(MovingScene());
-  Simulate(&straight, 5);
-  const std::string checkpoint = EncodeCheckpoint(straight.state);
-  Simulate(&straight, 7);
-  SceneSetup resumed = BuildJson(MovingScene());
-  ASSERT_TRUE(DecodeCheckpoint(checkpoint, "checkpoint", &resumed.state).ok());
-  EXPECT_EQ(resumed.state.frame, 5);
-  Simulate(&resumed, 7);
-  ASSERT_EQ(resumed.state.particles.size(), straight.state.particles.size());
-  for (std::size_t p = 0; p < straight.state.particles.size(); ++p)
-    ASSERT_EQ(resumed.state.particles.x[p], straight.state.particles.x[p]) << p;
+  SceneSetup straight, resumed;
+  test::RunStraightAndResumed(MovingScene(), 5, 7, &straight, &resumed);
+  test::ExpectSameParticles(straight.state.particles, resumed.state.particles);
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 //  - Angle of repose: a column 0.1 m x 0.3 m held by a gate; the gate rises at 0.1 m/s
 //    (0.06 sqrt(g H)) and the sand runs out under it into a heap at rest whose flank
 //    (least-squares line through the surface between 20 % and 80 % of its height) slopes
-//    within 5 degrees of the friction angle phi, for 30 and 40 degrees. For reference: steady
+//    within 5 degrees of the friction angle phi, for 30 and 40 degrees (measured: 28.4 and 38.8
+//    at 32 cells along x, 28.0 and 38.3 at 48; the fit over 6 to 11 columns scatters by about
+//    3 degrees: at 40 cells the 40-degree heap measured 33.9). For reference: steady
 //    plane shear of this cone (no dilatancy, dev tau along dev eps, s_zz = 0) stops at
 //    tan(theta) = 2 sqrt(3) sin(phi) / (3 - sin(phi)), 34.7 and 43.4 degrees.
 //  - Column collapse: released at once, a column of aspect ratio a = H0 / L0 = 1.5 runs out
@@ -23,10 +25,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include "core/solver.h"
-#include "session/checkpoint.h"
 #include "support/scene_run.h"
 
 namespace mpm {
@@ -204,40 +204,16 @@ Column SmallGate() {
 }
 
 TEST(SandDeterminism, BitwiseTheSameForOneAndTwoThreads) {
-  SceneSetup one = BuildJson(SandScene(SmallGate())), two = BuildJson(SandScene(SmallGate()));
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  Simulate(&one, 12);
-  omp_set_num_threads(std::max(2, threads));
-  Simulate(&two, 12);
-  omp_set_num_threads(threads);
-  const Particles &a = one.state.particles, &b = two.state.particles;
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t p = 0; p < a.size(); ++p) {
-    ASSERT_EQ(a.x[p], b.x[p]) << p;
-    ASSERT_EQ(a.v[p], b.v[p]) << p;
-    ASSERT_EQ(a.f[p], b.f[p]) << p;
-    ASSERT_EQ(a.jp[p], b.jp[p]) << p;
-  }
-  EXPECT_GT(MeanSpeed(a), 0.01);  // it did flow
+  SceneSetup one, two;
+  test::RunOnOneAndTwoThreads(SandScene(SmallGate()), 12, &one, &two);
+  test::ExpectSameParticles(one.state.particles, two.state.particles);
+  EXPECT_GT(MeanSpeed(one.state.particles), 0.01);  // it did flow
 }
 
 TEST(SandDeterminism, ARebuiltSceneResumesACheckpointBitForBit) {
-  SceneSetup straight = BuildJson(SandScene(SmallGate()));
-  Simulate(&straight, 5);
-  const std::string checkpoint = EncodeCheckpoint(straight.state);
-  Simulate(&straight, 7);
-  SceneSetup resumed = BuildJson(SandScene(SmallGate()));
-  ASSERT_TRUE(DecodeCheckpoint(checkpoint, "checkpoint", &resumed.state).ok());
-  EXPECT_EQ(resumed.state.frame, 5);
-  Simulate(&resumed, 7);
-  const Particles &a = straight.state.particles, &b = resumed.state.particles;
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t p = 0; p < a.size(); ++p) {
-    ASSERT_EQ(a.x[p], b.x[p]) << p;
-    ASSERT_EQ(a.f[p], b.f[p]) << p;
-    ASSERT_EQ(a.jp[p], b.jp[p]) << p;
-  }
+  SceneSetup straight, resumed;
+  test::RunStraightAndResumed(SandScene(SmallGate()), 5, 7, &straight, &resumed);
+  test::ExpectSameParticles(straight.state.particles, resumed.state.particles);
 }
 
 }  // namespace

@@ -10,10 +10,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include "core/solver.h"
-#include "session/checkpoint.h"
 #include "support/scene_run.h"
 
 namespace mpm {
@@ -245,25 +243,10 @@ std::string EveryModelScene() {
        "transform": {"translation": {"x": 0.7, "y": 0.6, "z": 0.5}}}]})";
 }
 
-void ExpectSameParticles(const Particles& a, const Particles& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t p = 0; p < a.size(); ++p) {
-    ASSERT_EQ(a.x[p], b.x[p]) << p;
-    ASSERT_EQ(a.v[p], b.v[p]) << p;
-    ASSERT_EQ(a.f[p], b.f[p]) << p;
-    ASSERT_EQ(a.jp[p], b.jp[p]) << p;
-  }
-}
-
 TEST(MaterialSceneTest, EveryModelIsBitwiseTheSameForOneAndTwoThreads) {
-  SceneSetup one = BuildJson(EveryModelScene()), two = BuildJson(EveryModelScene());
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  Simulate(&one, 10);
-  omp_set_num_threads(std::max(2, threads));
-  Simulate(&two, 10);
-  omp_set_num_threads(threads);
-  ExpectSameParticles(one.state.particles, two.state.particles);
+  SceneSetup one, two;
+  test::RunOnOneAndTwoThreads(EveryModelScene(), 10, &one, &two);
+  test::ExpectSameParticles(one.state.particles, two.state.particles);
   // The plastic models did yield: their plastic state moved.
   int yielded = 0;
   for (const Real jp : one.state.particles.jp) yielded += jp != 1;
@@ -271,14 +254,9 @@ TEST(MaterialSceneTest, EveryModelIsBitwiseTheSameForOneAndTwoThreads) {
 }
 
 TEST(MaterialSceneTest, EveryModelResumesACheckpointBitForBit) {
-  SceneSetup straight = BuildJson(EveryModelScene());
-  Simulate(&straight, 4);
-  const std::string checkpoint = EncodeCheckpoint(straight.state);
-  Simulate(&straight, 6);
-  SceneSetup resumed = BuildJson(EveryModelScene());
-  ASSERT_TRUE(DecodeCheckpoint(checkpoint, "checkpoint", &resumed.state).ok());
-  Simulate(&resumed, 6);
-  ExpectSameParticles(straight.state.particles, resumed.state.particles);
+  SceneSetup straight, resumed;
+  test::RunStraightAndResumed(EveryModelScene(), 4, 6, &straight, &resumed);
+  test::ExpectSameParticles(straight.state.particles, resumed.state.particles);
 }
 
 }  // namespace
