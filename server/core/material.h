@@ -44,7 +44,7 @@ struct Material {
     return youngs_modulus * poisson_ratio / ((1 + poisson_ratio) * (1 - 2 * poisson_ratio));
   }
   // Drucker-Prager cone slope alpha = sqrt(2/3) 2 sin(phi) / (3 - sin(phi)) (Klar et al. 2016,
-  // Sec. 6.3: the cone inscribed in Mohr-Coulomb's compression meridian).
+  // defined after Eq. 27: the cone through Mohr-Coulomb's compression meridian).
   Real SandAlpha() const;
   // Shift of the cone's tip along the log-strain trace axis, per axis: the tip lies at the
   // hydrostatic Kirchhoff stress c cot(phi) (Mohr-Coulomb's apex), i.e. at log strain

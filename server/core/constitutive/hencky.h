@@ -1,5 +1,5 @@
 // Hencky (logarithmic) strain elasticity in principal axes: the elastic part of sand and
-// plasticine (Klar et al. 2016, Sec. 4.2, "St. Venant-Kirchhoff with Hencky strain").
+// plasticine (the St. Venant-Kirchhoff model with Hencky strain of Klar et al. 2016).
 //
 // F = U diag(sigma) V^T, eps = log(sigma) (principal Hencky strain, dimensionless). The energy
 // psi = mu |eps|^2 + lambda / 2 tr(eps)^2 gives the Kirchhoff stress

@@ -1,9 +1,9 @@
 // Sand: Hencky elasticity with Drucker-Prager plasticity, the return mapping in log-strain
 // space of Klar et al. 2016 ("Drucker-Prager elastoplasticity for sand animation", Sec. 7.3,
-// Eq. 27 and Algorithm 2), with the volume correction of Tampubolon et al. 2017 ("Multi-species
+// Eq. 27), with the volume correction of Tampubolon et al. 2017 ("Multi-species
 // simulation of porous sand and water mixtures", Sec. 4.3.1).
 //
-// Yield condition on the Kirchhoff stress tau: |dev tau| + alpha tr(tau) <= 0 (Klar Eq. 26),
+// Yield condition on the Kirchhoff stress tau: |dev tau| + alpha tr(tau) <= 0 (Klar Sec. 7.3),
 // alpha = sqrt(2/3) 2 sin(phi) / (3 - sin(phi)). In strain (tau = 2 mu eps + lambda tr eps 1),
 // with eps_hat = dev eps:
 //   case II, tr eps >= 0 (expansion): no stress is held, eps <- 0 (the cone's tip);
