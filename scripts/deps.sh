@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev        # tests/bench
   libcli11-dev            # mpmctl command line
+  libboost-dev            # mpmctl view: Boost.Beast (HTTP, WebSocket) and Asio, header-only
   libprotobuf-dev protobuf-compiler  # proto/: scene format (JSON mapping) and wire types
   libassimp-dev           # server/geometry, server/export: meshes in any format
   assimp-testmodels       # tests/geometry: real model files, broken ones included

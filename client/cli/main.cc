@@ -9,6 +9,7 @@
 #include "cli/frames_command.h"
 #include "cli/run_command.h"
 #include "cli/session_commands.h"
+#include "cli/view_server.h"
 #include "mpm_version.h"
 
 int main(int argc, char** argv) {
@@ -71,6 +72,11 @@ int main(int argc, char** argv) {
   frames_cmd->add_option("--format", frames.format, "Mesh file format")
       ->capture_default_str()->check(CLI::IsMember({"obj", "ply", "glb"}));
 
+  ViewOptions view;
+  CLI::App* view_cmd = app.add_subcommand("view", "Serve the live viewer: a web page of the daemon's sessions and frames");
+  view_cmd->add_option("id", view.session_id, "Open straight into this session");
+  view_cmd->add_option("--listen", view.listen, "host:port of the page")->capture_default_str();
+
   RunOptions run;
   CLI::App* run_cmd = AddRunCommand(&app, &run);
   CLI::App* health_cmd = app.add_subcommand("health", "Ask the daemon's grpc.health.v1 service");
@@ -106,5 +112,6 @@ int main(int argc, char** argv) {
     if (cmd->parsed()) return Control(connection, verb, id);
   if (frames_cmd->parsed()) return FetchFrames(connection, frames);
   if (health_cmd->parsed()) return Health(connection);
+  if (view_cmd->parsed()) return RunView(connection, view);
   return kExitUsage;
 }

@@ -1,0 +1,40 @@
+// The messages between `mpmctl view`'s gateway and the viewer page (client/viewer/): JSON text
+// for sessions, status and errors, and one binary message per frame whose arrays go straight
+// into the page's typed arrays. The page's side is client/viewer/viewer.js.
+//
+// Binary frame message, little-endian: "MPMF", uint32 header length L, L bytes of header JSON
+// (space-padded so that 8 + L is a multiple of 4), then the frame's arrays, each starting at a
+// multiple of 4 bytes at the offset (from the message start) the header gives:
+//   {"session", "frame", "time" (s), "live", "particles": N,
+//    "positions": {"offset", "encoding": "float32"} or {"offset", "encoding": "uint16",
+//                  "extent": [x, y, z]} (x = q / 65535 * extent), absent without particles,
+//    "object": {"offset"} (N uint16 object ids), absent when the session stores none,
+//    "meshes": [{"name", "kind": "object" | "collider", "index", "vertices": {"offset", "count"}
+//               (float32, 3 per vertex), "normals": {...} (float32), "indices": {...} (uint32,
+//               3 per triangle)}]}
+#pragma once
+
+#include <string>
+
+#include "mpm/v1/simulation.pb.h"
+#include "wire/frame_header.h"
+
+namespace mpm::cli::view {
+
+// The binary message of one frame: its wire header (sections into `data`, the frame's verified
+// data bytes), the session's id and whether it was sent as the live (newest) frame.
+std::string EncodeFrameMessage(const FrameHeader& header, const std::string& data,
+                               const v1::Session& session, bool live);
+
+// {"type": "sessions", "sessions": [...]}: id, scene_name, state, frames_done, frames_total,
+// eta_s (null when not running), substeps_per_s, labels.
+std::string SessionsMessage(const v1::ListSessionsResponse& list);
+// {"type": "session", "session": {...}}: the listing's fields plus objects, colliders (those
+// shown in frames), domain_extent, frame_duration, oldest_frame, newest_frame, meshing, error.
+std::string SessionMessage(const v1::Session& session);
+// {"type": "error", "scope", "code" (gRPC code name), "message"}.
+std::string ErrorMessage(const std::string& scope, const std::string& code, const std::string& message);
+// {"type": "control", "action", "ok": true, "state"}.
+std::string ControlMessage(const std::string& action, const v1::Session& session);
+
+}  // namespace mpm::cli::view
