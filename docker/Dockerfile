@@ -27,7 +27,8 @@ RUN apt-get update -qq \
       g++ cmake ninja-build pkgconf \
       libeigen3-dev libgtest-dev libgmock-dev libcli11-dev \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc grpc-proto \
-      libassimp-dev assimp-testmodels zlib1g-dev nlohmann-json3-dev \
+      libassimp-dev assimp-testmodels zlib1g-dev nlohmann-json3-dev libboost-dev \
+      nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /src
@@ -38,6 +39,8 @@ COPY server server
 COPY client client
 COPY tests tests
 COPY scenes scenes
+# The viewer page's three.js (client/viewer/package-lock.json), embedded into mpmctl.
+RUN cd client/viewer && npm ci --omit=dev --no-audit --no-fund --loglevel=error
 
 ARG JOBS=2
 ARG MPM_TEST_DIRS="base core geometry export scene session"

@@ -1,5 +1,6 @@
-# mpmd in a container plus a one-shot client that submits scenes/default.json once the daemon
-# is healthy and streams its frames and meshes into docker/out/.
+# mpmd in a container, a one-shot client that submits scenes/default.json once the daemon is
+# healthy and streams its frames and meshes into docker/out/, and the live viewer on
+# http://127.0.0.1:8080/ (MPM_VIEWER_PUBLISH to change).
 #
 #   mkdir -p docker/out
 #   MPM_UID=$(id -u) MPM_GID=$(id -g) docker compose -f docker/compose.yaml up --build
@@ -52,6 +53,19 @@ services:
     volumes:
       - ./out:/out
     restart: "no"
+
+  # The live viewer (mpmctl view): open http://127.0.0.1:8080/ on the host. Behind TLS and
+  # tokens, add the connection flags to its command as for any mpmctl command.
+  viewer:
+    image: mpm-service:latest
+    depends_on:
+      mpmd:
+        condition: service_healthy
+    entrypoint: ["mpmctl"]
+    command: ["--server", "${MPM_SERVER_ADDR:-mpmd:50051}", "view", "--listen", "0.0.0.0:8080"]
+    ports:
+      - "${MPM_VIEWER_PUBLISH:-127.0.0.1:8080}:8080"
+    restart: unless-stopped
 
 volumes:
   mpm-data:
