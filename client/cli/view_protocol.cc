@@ -27,6 +27,14 @@ void AlignTo4(std::string* out) { out->resize((out->size() + 3) & ~std::size_t(3
 
 }  // namespace
 
+bool SectionsFit(const FrameHeader& header, std::size_t data_size) {
+  for (const SectionLayout& s : header.sections)
+    if (s.offset > data_size || s.length > data_size - s.offset ||
+        s.length != s.count * s.components * DTypeSize(s.dtype))
+      return false;
+  return true;
+}
+
 std::string EncodeFrameMessage(const FrameHeader& header, const std::string& data,
                                const v1::Session& session, bool live) {
   // Where each section will sit: after the JSON header, each at a multiple of 4. The JSON holds

@@ -21,6 +21,10 @@
 
 namespace mpm::cli::view {
 
+// True when every section of `header` lies inside `data_size` bytes with the length its count,
+// components and type give (what EncodeFrameMessage copies from).
+bool SectionsFit(const FrameHeader& header, std::size_t data_size);
+
 // The binary message of one frame: its wire header (sections into `data`, the frame's verified
 // data bytes), the session's id and whether it was sent as the live (newest) frame.
 std::string EncodeFrameMessage(const FrameHeader& header, const std::string& data,

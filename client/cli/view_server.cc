@@ -243,11 +243,10 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
     }
     auto reader = connection_.sim().StreamFrames(ctx.get(), req);
     FrameAssembler assembler;
-    Frame decoded;
     bool done = false;
     v1::FrameChunk chunk;
     while (!done && reader->Read(&chunk))
-      if (Status s = AddChunk(chunk, &assembler, &decoded, &done); !s.ok()) {
+      if (Status s = AddChunk(chunk, &assembler, nullptr, &done); !s.ok()) {
         ctx->TryCancel();
         reader->Finish();
         std::lock_guard<std::mutex> lock(mu_);
@@ -261,6 +260,8 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
       active_ = nullptr;
     }
     if (!done) return st.ok() ? grpc::Status(grpc::StatusCode::NOT_FOUND, "frame " + std::to_string(frame) + " is not held") : st;
+    if (!view::SectionsFit(assembler.header(), assembler.data().size()))
+      return {grpc::StatusCode::DATA_LOSS, "frame " + std::to_string(frame) + ": sections outside its data"};
     *message = view::EncodeFrameMessage(assembler.header(), assembler.data(), info_, live);
     return grpc::Status::OK;
   }
@@ -294,8 +295,9 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
       if (ec) return;
       std::weak_ptr<WebSocketSession> weak = self;
       self->viewer_ = std::make_shared<Viewer>(self->connection_, self->stats_,
-                                               [weak](Outgoing m) {
-                                                 if (auto s = weak.lock()) s->Send(std::move(m));
+                                               [weak, &stats = self->stats_](Outgoing m) {
+                                                 if (auto s = weak.lock()) return s->Send(std::move(m));
+                                                 if (m.binary) stats.Release(std::int64_t(m.data->size()));
                                                });
       self->viewer_->Start();
       self->Read();

@@ -37,7 +37,7 @@ Status FrameAssembler::End(const FrameEnd& end, Frame* frame) {
   if (data_.size() != end.total_bytes || data_.size() != header_.total_bytes)
     return FrameDataLoss(header_, "got " + std::to_string(data_.size()) + " bytes of " + std::to_string(end.total_bytes));
   if (Crc32(0, data_) != end.crc32) return FrameDataLoss(header_, "CRC-32 mismatch");
-  return DecodeFrame(header_, data_, frame);
+  return frame ? DecodeFrame(header_, data_, frame) : Status::Ok();
 }
 
 }  // namespace mpm

@@ -20,8 +20,9 @@ class FrameAssembler {
   Status Begin(const FrameHeader& header);
   // Appends the next data chunk. INTERNAL outside a frame; DATA_LOSS past header.total_bytes.
   Status Append(std::string_view data);
-  // Ends the frame and decodes it into *frame. INTERNAL outside a frame; DATA_LOSS when the data
-  // is not header.total_bytes = end.total_bytes bytes long or its CRC-32 is not end.crc32, and
+  // Ends the frame and decodes it into *frame (a null `frame`: checks only, header() and data()
+  // hold the frame). INTERNAL outside a frame; DATA_LOSS when the data is not
+  // header.total_bytes = end.total_bytes bytes long or its CRC-32 is not end.crc32, and
   // DecodeFrame's errors. The next frame may begin after it, whatever it returned.
   Status End(const FrameEnd& end, Frame* frame);
 

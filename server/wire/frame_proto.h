@@ -21,7 +21,8 @@ void ToProto(const FrameEnd& end, v1::FrameEnd* out);
 void FromProto(const v1::FrameEnd& end, FrameEnd* out);
 
 // Feeds one StreamFrames chunk to `assembler` (header: Begin, data: Append, end: End). *done
-// becomes true when `frame` holds a complete, verified frame. INTERNAL for an empty chunk;
+// becomes true when `frame` holds a complete, verified frame (a null `frame`: when the
+// assembler's header() and data() do, undecoded). INTERNAL for an empty chunk;
 // the assembler's errors otherwise.
 Status AddChunk(const v1::FrameChunk& chunk, FrameAssembler* assembler, Frame* frame, bool* done);
 
