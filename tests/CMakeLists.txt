@@ -84,5 +84,6 @@ add_subdirectory(session)
 add_subdirectory(service)
 if(TARGET mpmctl AND TARGET mpmd)  # MPM_BUILD_CLIENT=OFF builds no mpmctl to test
   add_subdirectory(cli)
+  add_subdirectory(viewer)
 endif()
 add_subdirectory(python)

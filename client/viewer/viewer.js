@@ -23,6 +23,8 @@ const state = {
   errors: [],           // every error seen: {scope, code, message, at}
   objectColours: {},    // object name -> "#rrggbb"
   framesRendered: 0,
+  framesReceived: 0,    // binary frames that arrived (rendered or dropped for a newer one)
+  frameBytes: 0,        // size of the last frame message
   mode: 'surfaces',     // 'surfaces' or 'particles'
   playing: true,        // playback running (live, or stepping through held frames)
 };
@@ -462,6 +464,8 @@ let pending = null;       // the newest frame received, not yet rendered
 let awaitingAck = null;
 
 function onFrame(buf) {
+  state.framesReceived++;
+  state.frameBytes = buf.byteLength;
   let f;
   try { f = parseFrame(buf); } catch (e) {
     reportError({ scope: 'page', code: 'BAD_FRAME', message: String(e.message || e) });
