@@ -60,6 +60,8 @@ function reportError(err) {
   updateOverlay();
 }
 
+// A later good message of a scope clears that scope's error: "sessions" the daemon's, "session"
+// the session's, a frame the frame's, a control answer the control's.
 function clearBanner(scopes) {
   if (bannerError && (!scopes || scopes.includes(bannerError.scope))) {
     bannerError = null;
@@ -149,15 +151,17 @@ function onMessage(msg) {
   switch (msg.type) {
     case 'sessions':
       state.sessions = msg.sessions || [];
-      if (bannerError && bannerError.scope === 'daemon' && Date.now() - bannerError.at > 1500) {
-        clearBanner(['daemon']);   // the daemon answers again
-      }
+      clearBanner(['daemon']);   // the daemon answers (again)
       renderSessions();
       break;
     case 'session':
       onSession(msg.session);
       break;
     case 'error':
+      if (msg.scope === 'frame' && seekInFlight !== null) {   // the frame asked for is not held
+        seekInFlight = null;
+        seekWanted = null;
+      }
       reportError(msg);
       break;
     case 'control':
@@ -165,6 +169,7 @@ function onMessage(msg) {
         reportError({ scope: 'control', code: msg.code || 'FAILED',
                       message: msg.message || `${msg.action} failed` });
       } else if (state.session && msg.state) {
+        clearBanner(['control']);
         state.session.state = msg.state;
         updateControls();
         renderHead();
@@ -279,6 +284,7 @@ function sendContent() {
 
 function onSession(s) {
   if (!s || s.id !== openId) return;
+  clearBanner(['session']);
   const first = !state.session;
   state.session = s;
   if (first || JSON.stringify(s.objects.map((o) => o.name)) !== JSON.stringify(Object.keys(state.objectColours))) {
@@ -422,7 +428,7 @@ ui.play.addEventListener('click', () => {
 ui.particles.addEventListener('change', () => {
   state.mode = ui.particles.checked ? 'particles' : 'surfaces';
   sendContent();
-  if (!state.live && state.frame !== null) { seekInFlight = null; seek(state.frame); }  // refetch in the new form
+  // the gateway sends the frame on screen anew in the new form
   needsRender = true;
 });
 
@@ -486,8 +492,10 @@ function onFrame(buf) {
       seekWanted = null;
     }
   }
+  if (pending) send({ op: 'ack', frame: pending.header.frame });   // dropped for this newer one
   pending = f;                          // newest wins
   awaitingAck = h.frame;
+  clearBanner(['frame']);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -619,7 +627,11 @@ function updateMesh(buf, m) {
   const ia = geo.getIndex();
   pa.array.set(vtx);
   ia.array.set(idx);
-  computeNormals(pa.array, ia.array, vtx.length, idx.length, na.array);
+  if (m.normals && m.normals.count === vtx.length) {
+    na.array.set(view(Float32Array, buf, m.normals.offset, m.normals.count, `mesh ${m.name} normals`));
+  } else {
+    computeNormals(pa.array, ia.array, vtx.length, idx.length, na.array);
+  }
   for (const a of [pa, na, ia]) { a.clearUpdateRanges(); }
   pa.addUpdateRange(0, vtx.length);
   na.addUpdateRange(0, vtx.length);
