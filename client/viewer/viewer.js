@@ -501,11 +501,13 @@ function onFrame(buf) {
 // ---------------------------------------------------------------------------------------------
 // three.js scene
 
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// ?aa=0 turns multisampling off (it is the dearest part of a frame on a software rasteriser).
+const renderer = new THREE.WebGLRenderer({ antialias: new URLSearchParams(location.search).get('aa') !== '0' });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
 ui.view.append(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(BACKGROUND);
+window.viewerScene = scene;   // for tests and the console
 const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
 camera.position.set(2.2, 1.6, 2.6);
 scene.add(camera);
@@ -515,8 +517,8 @@ controls.addEventListener('change', () => { needsRender = true; });
 
 // Lights: a strong ambient term keeps every face in its object's hue, a key light from over the
 // camera's shoulder shows the shape.
-scene.add(new THREE.AmbientLight(0xffffff, 1.4));
-const key = new THREE.DirectionalLight(0xffffff, 2.2);
+scene.add(new THREE.AmbientLight(0xffffff, 1.1));
+const key = new THREE.DirectionalLight(0xffffff, 2.8);
 key.position.set(0.6, 1.0, 0.4);
 camera.add(key);
 camera.add(key.target);
@@ -534,6 +536,7 @@ let pointColourKey = null;
 const meshes = new Map();   // "object:i" / "collider:i" -> {mesh, capV, capI}
 let domainBox = null;
 let framedFor = null;
+const domainSphere = new THREE.Sphere(new THREE.Vector3(0.5, 0.5, 0.5), 0.87);
 
 function ensureDomain(extent) {
   if (!extent || extent.length !== 3) return;
@@ -547,6 +550,8 @@ function ensureDomain(extent) {
   domainBox.userData.key = key;
   scene.add(domainBox);
   const m = Math.max(x, y, z);
+  domainSphere.center.set(x / 2, y / 2, z / 2);
+  domainSphere.radius = Math.hypot(x, y, z) / 2;
   pointsMaterial.size = m / 160;
   if (framedFor !== key) {              // frame the domain once per session
     framedFor = key;
@@ -599,8 +604,8 @@ function updateMesh(buf, m) {
   const idx = view(Uint32Array, buf, m.indices.offset, m.indices.count, `mesh ${m.name} indices`);
   let entry = meshes.get(key);
   if (!entry || entry.capV < vtx.length || entry.capI < idx.length) {
-    const capV = Math.ceil(vtx.length * 1.25) + 3;
-    const capI = Math.ceil(idx.length * 1.25) + 3;
+    const capV = 3 * (Math.ceil(vtx.length / 3 * 1.25) + 1);   // whole vertices and triangles
+    const capI = 3 * (Math.ceil(idx.length / 3 * 1.25) + 1);
     const geo = new THREE.BufferGeometry();
     geo.setAttribute('position', new THREE.BufferAttribute(new Float32Array(capV), 3).setUsage(THREE.DynamicDrawUsage));
     geo.setAttribute('normal', new THREE.BufferAttribute(new Float32Array(capV), 3).setUsage(THREE.DynamicDrawUsage));
@@ -638,6 +643,7 @@ function updateMesh(buf, m) {
   ia.addUpdateRange(0, idx.length);
   pa.needsUpdate = na.needsUpdate = ia.needsUpdate = true;
   geo.setDrawRange(0, idx.length);
+  geo.boundingSphere = domainSphere;    // not recomputed over the buffers' unused tails
   entry.seen = true;
 }
 
@@ -690,6 +696,7 @@ function updatePoints(buf, h) {
     colours.needsUpdate = true;
   }
   geo.setDrawRange(0, n);
+  geo.boundingSphere = domainSphere;    // in the Points' own (possibly scaled) space: only for sorting
 }
 
 function hashSample(a) {

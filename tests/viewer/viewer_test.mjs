@@ -1,6 +1,6 @@
 // The viewer in a real browser: Debian's chromium, headless, WebGL through SwiftShader, driven
 // by puppeteer-core, against a real mpmd running scenes/default.json and a real `mpmctl view`.
-//   MPMD=build/server/mpmd MPMCTL=build/client/cli/mpmctl MPM_SCENES=scenes \
+//   MPMD=build/server/service/mpmd MPMCTL=build/client/cli/mpmctl MPM_SCENES=scenes \
 //   MPM_VIEWER_SCREENSHOTS=build/viewer-screenshots node tests/viewer/viewer_test.mjs
 // Checks: the page lists the session and opens it; two screenshots 2 s apart both hold every
 // object's colour and differ; scrubbing to 0 shows frame 0; the pause button pauses the session
@@ -32,7 +32,7 @@ if (!fs.existsSync(path.join(viewerDir, 'node_modules/puppeteer-core'))) {
 }
 const puppeteer = createRequire(path.join(viewerDir, 'package.json'))('puppeteer-core');
 
-const MPMD = process.env.MPMD || path.join(root, 'build/server/mpmd');
+const MPMD = process.env.MPMD || path.join(root, 'build/server/service/mpmd');
 const MPMCTL = process.env.MPMCTL || path.join(root, 'build/client/cli/mpmctl');
 const SCENES = process.env.MPM_SCENES || path.join(root, 'scenes');
 const SHOTS = process.env.MPM_VIEWER_SCREENSHOTS || path.join(root, 'build/viewer-screenshots');
@@ -223,11 +223,17 @@ const browserArgs = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe
                      '--ignore-gpu-blocklist', '--enable-webgl', '--window-size=1280,800'];
 let browser = null;
 
+const pageErrors = [];   // script errors and console errors of the pages while they should have none
 async function newPage(url) {
   const page = await browser.newPage();
   await page.setViewport({ width: 1280, height: 800 });
-  page.on('pageerror', (e) => log(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') log(`page console ${m.type()}: ${m.text()}`); });
+  page.expectErrors = false;
+  page.on('pageerror', (e) => { log(`page error: ${e.message}`); pageErrors.push(e.message); });
+  page.on('console', (m) => {
+    if (m.type() !== 'error' && m.type() !== 'warning') return;
+    log(`page console ${m.type()}: ${m.text()}`);
+    if (m.type() === 'error' && !page.expectErrors) pageErrors.push(m.text());
+  });
   await page.goto(url, { waitUntil: 'load' });
   return page;
 }
@@ -364,10 +370,34 @@ async function main() {
     const s = await vs(page);
     return s.session.state === 'PAUSED' ? s.session.newest_frame : null;
   }, 15000);
-  const caught = await waitFor(async () => { const s = await vs(page); return s.frame === newest ? s : null; }, 60000, 500);
-  check(newest !== null && !!caught, 'the throttled page reaches the newest frame', `newest ${newest}, page ${(await vs(page)).frame}`);
+  const light = () => page.evaluate(() => ({ frame: viewerState.frame, rx: viewerState.framesReceived,
+                                               n: viewerState.framesRendered, connected: viewerState.connected }));
+  const caught = await waitFor(async () => { const s = await light(); return s.frame === newest ? s : null; }, 60000, 1000);
+  const last = await light();
+  check(newest !== null && !!caught, 'the throttled page reaches the newest frame',
+        `newest ${newest}, page ${last.frame} (frames received ${last.rx}, rendered ${last.n}); /stats ${(await httpGet(`${gw.url}stats`)).text}`);
   await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
   await viewShot(page, '06-throttled-newest');
+
+  // Page frame rate over held frames (playback from 0, paced at most 30 frames/s).
+  {
+    await page.evaluate(() => {
+      const s = document.getElementById('slider');
+      s.value = '0';
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+      s.dispatchEvent(new Event('change', { bubbles: true }));
+    });
+    await waitFor(async () => (await vs(page)).frame === 0, 10000);
+    const s0 = await vs(page);
+    const tStart = Date.now();
+    await page.click('#btn-play');
+    await waitFor(async () => (await vs(page)).frame >= newest, 30000, 100);
+    const s1 = await vs(page);
+    const secs = (Date.now() - tStart) / 1000;
+    log(`info playback of held frames 0..${s1.frame}: ${((s1.framesRendered - s0.framesRendered) / secs).toFixed(1)} frames/s (${s1.frameBytes} bytes per frame)`);
+  }
+  check(pageErrors.length === 0, 'no script or console errors on the page', pageErrors.slice(0, 3).join(' | '));
+  page.expectErrors = true;   // from here on the page meets errors on purpose
 
   // Errors. A deleted session: NOT_FOUND on the page that watches it.
   r = await run([MPMCTL, '--server', server, 'delete', id]);
@@ -381,6 +411,7 @@ async function main() {
   const closed = await freePort();
   const gwDown = await startGateway('gateway-unreachable', ['--server', `127.0.0.1:${closed}`, '--timeout', '2']);
   const pDown = await newPage(gwDown.url);
+  pDown.expectErrors = true;
   const un = await waitError(pDown, 'UNAVAILABLE');
   check(!!un, 'an unreachable daemon shows UNAVAILABLE', un ? un.text : JSON.stringify(await banner(pDown)));
   check((await banner(pDown)).overlay !== '', 'the view says so too (no blank canvas)', (await banner(pDown)).overlay);
@@ -402,6 +433,7 @@ async function main() {
   require_(healthy2, 'mpmd with --auth-tokens is healthy', healthy2 ? server2 : logOf(mpmd2));
   const gwTok = await startGateway('gateway-wrong-token', ['--server', server2, '--token', 'wrong-token-0123456789']);
   const pTok = await newPage(gwTok.url);
+  pTok.expectErrors = true;
   const ua = await waitError(pTok, 'UNAUTHENTICATED');
   check(!!ua, 'a wrong token shows UNAUTHENTICATED', ua ? ua.text : JSON.stringify(await banner(pTok)));
   await pageShot(pTok, '09-error-unauthenticated');
