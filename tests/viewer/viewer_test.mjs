@@ -379,7 +379,7 @@ async function main() {
   await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
   await viewShot(page, '06-throttled-newest');
 
-  // Page frame rate over held frames (playback from 0, paced at most 30 frames/s).
+  // Page frame rate over held frames (playback from 0 for up to 8 s, paced at most 30 frames/s).
   {
     await page.evaluate(() => {
       const s = document.getElementById('slider');
@@ -391,7 +391,7 @@ async function main() {
     const s0 = await vs(page);
     const tStart = Date.now();
     await page.click('#btn-play');
-    await waitFor(async () => (await vs(page)).frame >= newest, 30000, 100);
+    await waitFor(async () => (await vs(page)).frame >= newest, 8000, 100);  // 8 s at most: a rate, not a race
     const s1 = await vs(page);
     const secs = (Date.now() - tStart) / 1000;
     log(`info playback of held frames 0..${s1.frame}: ${((s1.framesRendered - s0.framesRendered) / secs).toFixed(1)} frames/s (${s1.frameBytes} bytes per frame)`);
