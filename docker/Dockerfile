@@ -28,7 +28,6 @@ RUN apt-get update -qq \
       libeigen3-dev libgtest-dev libgmock-dev libcli11-dev \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc grpc-proto \
       libassimp-dev assimp-testmodels zlib1g-dev nlohmann-json3-dev libboost-dev \
-      nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /src
@@ -39,8 +38,15 @@ COPY server server
 COPY client client
 COPY tests tests
 COPY scenes scenes
-# The viewer page's three.js (client/viewer/package-lock.json), embedded into mpmctl.
-RUN cd client/viewer && npm ci --omit=dev --no-audit --no-fund --loglevel=error
+# The viewer page's three.js (client/viewer/package-lock.json), embedded into mpmctl: the
+# host's client/viewer/node_modules when scripts/deps.sh installed it (no network needed),
+# else npm ci here (Debian's nodejs and npm, the npm registry).
+RUN if [ ! -f client/viewer/node_modules/three/build/three.module.js ]; then \
+      apt-get update -qq \
+      && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null \
+      && (cd client/viewer && npm ci --omit=dev --no-audit --no-fund --loglevel=error) \
+      && rm -rf /var/lib/apt/lists/*; \
+    fi
 
 ARG JOBS=2
 ARG MPM_TEST_DIRS="base core geometry export scene session"

@@ -120,6 +120,21 @@ pid1=$("$DOCKER" exec "$name" cat /proc/1/comm)
 if [ -z "$uid" ] || [ "$uid" = 0 ]; then fail "mpmd runs as uid '$uid' (root)"; fi
 say "mpmd is PID 1, uid $uid"
 
+# --- the viewer ------------------------------------------------------------------------------
+# mpmctl view inside the container serves the page and the three.js it embeds (bash's /dev/tcp
+# as the HTTP client: the image has no curl).
+vport=$("$PYTHON" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+"$DOCKER" exec -d "$name" mpmctl --server "127.0.0.1:$port" view --listen "127.0.0.1:$vport" >/dev/null ||
+  fail "docker exec mpmctl view failed"
+fetch() {  # fetch PATH: the first bytes of the viewer's answer
+  "$DOCKER" exec "$name" bash -c "exec 3<>/dev/tcp/127.0.0.1/$vport && printf 'GET $1 HTTP/1.0\\r\\n\\r\\n' >&3 && head -c 400 <&3" 2>/dev/null
+}
+for _ in $(seq 50); do fetch /stats | grep -q '200 OK' && break; sleep 0.2; done
+for path in / /viewer.js /three.module.js /OrbitControls.js; do
+  fetch "$path" | grep -q '200 OK' || fail "the viewer in the container does not serve $path"
+done
+say "the viewer serves its page and three.js (mpmctl view in the container)"
+
 # --- submissions -----------------------------------------------------------------------------
 "$PYTHON" - "$tmp/smoke.json" "$FRAMES" <<'EOF'
 import json, sys
