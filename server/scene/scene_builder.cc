@@ -35,6 +35,15 @@ WallBehavior ToBehavior(v1::WallBehavior b) {
 
 Wall ToWall(const v1::Wall& w) { return Wall{ToBehavior(w.behavior()), Real(w.friction())}; }
 
+// The elastic moduli every solid model's message has (Elastic, Snow, Sand, Plasticine,
+// NeoHookean), those given, into *m with its type.
+template <typename Solid>
+void SetSolid(const Solid& s, MaterialType type, Material* m) {
+  m->type = type;
+  if (s.has_youngs_modulus()) m->youngs_modulus = Real(s.youngs_modulus());
+  if (s.has_poisson_ratio()) m->poisson_ratio = Real(s.poisson_ratio());
+}
+
 // The core material for a scene material: seed defaults, then the fields given.
 Material ToMaterial(const std::string& name, const v1::Material& m, Material base) {
   base.name = name;
@@ -45,15 +54,11 @@ Material ToMaterial(const std::string& name, const v1::Material& m, Material bas
       if (m.fluid().has_viscosity()) base.viscosity = Real(m.fluid().viscosity());
       break;
     case v1::Material::kElastic:
-      base.type = MaterialType::kElastic;
-      if (m.elastic().has_youngs_modulus()) base.youngs_modulus = Real(m.elastic().youngs_modulus());
-      if (m.elastic().has_poisson_ratio()) base.poisson_ratio = Real(m.elastic().poisson_ratio());
+      SetSolid(m.elastic(), MaterialType::kElastic, &base);
       break;
     case v1::Material::kSnow: {
       const v1::Snow& s = m.snow();
-      base.type = MaterialType::kSnow;
-      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
-      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      SetSolid(s, MaterialType::kSnow, &base);
       if (s.has_hardening()) base.hardening = Real(s.hardening());
       if (s.has_theta_c()) base.theta_c = Real(s.theta_c());
       if (s.has_theta_s()) base.theta_s = Real(s.theta_s());
@@ -61,29 +66,21 @@ Material ToMaterial(const std::string& name, const v1::Material& m, Material bas
     }
     case v1::Material::kSand: {
       const v1::Sand& s = m.sand();
-      base.type = MaterialType::kSand;
-      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
-      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      SetSolid(s, MaterialType::kSand, &base);
       if (s.has_friction_angle_deg()) base.friction_angle_deg = Real(s.friction_angle_deg());
       if (s.has_cohesion()) base.cohesion = Real(s.cohesion());
       break;
     }
     case v1::Material::kPlasticine: {
       const v1::Plasticine& s = m.plasticine();
-      base.type = MaterialType::kPlasticine;
-      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
-      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+      SetSolid(s, MaterialType::kPlasticine, &base);
       if (s.has_yield_stress()) base.yield_stress = Real(s.yield_stress());
       if (s.has_hardening()) base.plastic_hardening = Real(s.hardening());
       break;
     }
-    case v1::Material::kNeoHookean: {
-      const v1::NeoHookean& s = m.neo_hookean();
-      base.type = MaterialType::kNeoHookean;
-      if (s.has_youngs_modulus()) base.youngs_modulus = Real(s.youngs_modulus());
-      if (s.has_poisson_ratio()) base.poisson_ratio = Real(s.poisson_ratio());
+    case v1::Material::kNeoHookean:
+      SetSolid(m.neo_hookean(), MaterialType::kNeoHookean, &base);
       break;
-    }
     case v1::Material::MODEL_NOT_SET:
       break;
   }

@@ -18,10 +18,12 @@ namespace {
 
 using v1::Scene;
 
-void CheckElasticParameters(Problems* p, const std::string& f, bool has_e, double e, bool has_nu,
-                            double nu) {
-  if (has_e) Positive(p, f + ".youngs_modulus", e);
-  if (has_nu) InRange(p, f + ".poisson_ratio", nu, 0, 0.5, false, true);
+// The elastic moduli every solid model's message has (Elastic, Snow, Sand, Plasticine,
+// NeoHookean), at field `f` (e.g. "materials[0].sand").
+template <typename Solid>
+void CheckElasticParameters(Problems* p, const std::string& f, const Solid& s) {
+  if (s.has_youngs_modulus()) Positive(p, f + ".youngs_modulus", s.youngs_modulus());
+  if (s.has_poisson_ratio()) InRange(p, f + ".poisson_ratio", s.poisson_ratio(), 0, 0.5, false, true);
 }
 
 // Checks the numeric parameters of a material (or of an object's overrides).
@@ -33,14 +35,11 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
         InRange(p, f + ".fluid.viscosity", m.fluid().viscosity(), 0, 1e6, false, false);
       break;
     case v1::Material::kElastic:
-      CheckElasticParameters(p, f + ".elastic", m.elastic().has_youngs_modulus(),
-                             m.elastic().youngs_modulus(), m.elastic().has_poisson_ratio(),
-                             m.elastic().poisson_ratio());
+      CheckElasticParameters(p, f + ".elastic", m.elastic());
       break;
     case v1::Material::kSnow: {
       const v1::Snow& s = m.snow();
-      CheckElasticParameters(p, f + ".snow", s.has_youngs_modulus(), s.youngs_modulus(),
-                             s.has_poisson_ratio(), s.poisson_ratio());
+      CheckElasticParameters(p, f + ".snow", s);
       if (s.has_hardening()) InRange(p, f + ".snow.hardening", s.hardening(), 0, 100, false, false);
       if (s.has_theta_c()) InRange(p, f + ".snow.theta_c", s.theta_c(), 0, 1, false, true);
       if (s.has_theta_s()) InRange(p, f + ".snow.theta_s", s.theta_s(), 0, 10, false, false);
@@ -48,8 +47,7 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
     }
     case v1::Material::kSand: {
       const v1::Sand& s = m.sand();
-      CheckElasticParameters(p, f + ".sand", s.has_youngs_modulus(), s.youngs_modulus(),
-                             s.has_poisson_ratio(), s.poisson_ratio());
+      CheckElasticParameters(p, f + ".sand", s);
       if (s.has_friction_angle_deg())
         InRange(p, f + ".sand.friction_angle_deg", s.friction_angle_deg(), 0, 80, true, false);
       if (s.has_cohesion()) NonNegative(p, f + ".sand.cohesion", s.cohesion());
@@ -57,18 +55,14 @@ void CheckMaterialModel(Problems* p, const std::string& f, const v1::Material& m
     }
     case v1::Material::kPlasticine: {
       const v1::Plasticine& s = m.plasticine();
-      CheckElasticParameters(p, f + ".plasticine", s.has_youngs_modulus(), s.youngs_modulus(),
-                             s.has_poisson_ratio(), s.poisson_ratio());
+      CheckElasticParameters(p, f + ".plasticine", s);
       if (s.has_yield_stress()) Positive(p, f + ".plasticine.yield_stress", s.yield_stress());
       if (s.has_hardening()) NonNegative(p, f + ".plasticine.hardening", s.hardening());
       break;
     }
-    case v1::Material::kNeoHookean: {
-      const v1::NeoHookean& s = m.neo_hookean();
-      CheckElasticParameters(p, f + ".neo_hookean", s.has_youngs_modulus(), s.youngs_modulus(),
-                             s.has_poisson_ratio(), s.poisson_ratio());
+    case v1::Material::kNeoHookean:
+      CheckElasticParameters(p, f + ".neo_hookean", m.neo_hookean());
       break;
-    }
     case v1::Material::MODEL_NOT_SET:
       break;
   }
