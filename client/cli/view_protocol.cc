@@ -148,4 +148,9 @@ std::string ControlMessage(const std::string& action, const v1::Session& session
               {"state", v1::SessionState_Name(session.state())}}.dump();
 }
 
+std::string GatewayMessage(bool following, bool awaiting_ack, std::int64_t last_sent, std::int64_t seek) {
+  return Json{{"type", "gateway"}, {"following", following}, {"awaiting_ack", awaiting_ack},
+              {"last_sent", last_sent}, {"seek", seek}}.dump();
+}
+
 }  // namespace mpm::cli::view

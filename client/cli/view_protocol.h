@@ -14,6 +14,7 @@
 //               3 per triangle)}]}
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "mpm/v1/simulation.pb.h"
@@ -40,5 +41,9 @@ std::string SessionMessage(const v1::Session& session);
 std::string ErrorMessage(const std::string& scope, const std::string& code, const std::string& message);
 // {"type": "control", "action", "ok": true, "state"}.
 std::string ControlMessage(const std::string& action, const v1::Session& session);
+// {"type": "gateway", "following", "awaiting_ack", "last_sent", "seek"}: what the page's worker
+// will send next (sent each second with the session's status; for people and tests debugging a
+// page that stopped advancing). last_sent and seek are -1 when none.
+std::string GatewayMessage(bool following, bool awaiting_ack, std::int64_t last_sent, std::int64_t seek);
 
 }  // namespace mpm::cli::view

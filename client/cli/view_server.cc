@@ -116,6 +116,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
       }
       if (!session_.empty() && now >= status_due) {
         Refresh(true);
+        Send(view::GatewayMessage(following_, awaiting_ack_, last_sent_, seek_));
         status_due = now + std::chrono::seconds(1);
       }
       if (!session_.empty() && !awaiting_ack_) NextFrame();

@@ -19,7 +19,8 @@ const state = {
   session: null,        // the open session's last "session" message, or null
   frame: null,          // index of the frame on screen
   time: null,           // its simulation time
-  live: false,          // whether it is following the newest frame
+  live: false,          // whether the page follows the newest frame (its mode: follow() and
+                        // seek() set it; a frame that arrives late never changes it)
   errors: [],           // every error seen: {scope, code, message, at}
   objectColours: {},    // object name -> "#rrggbb"
   framesRendered: 0,
@@ -27,6 +28,7 @@ const state = {
   frameBytes: 0,        // size of the last frame message
   mode: 'surfaces',     // 'surfaces' or 'particles'
   playing: true,        // playback running (live, or stepping through held frames)
+  gateway: null,        // the gateway's last "gateway" message: what it will send next
 };
 window.viewerState = state;
 
@@ -156,6 +158,9 @@ function onMessage(msg) {
       break;
     case 'session':
       onSession(msg.session);
+      break;
+    case 'gateway':
+      state.gateway = msg;
       break;
     case 'error':
       if (msg.scope === 'frame' && seekInFlight !== null) {   // the frame asked for is not held
@@ -728,7 +733,6 @@ function applyFrame(f) {
   }
   state.frame = h.frame;
   state.time = h.time;
-  if (h.live !== undefined) state.live = !!h.live && seekInFlight === null && seekWanted === null;
   if (state.session && h.frame > state.session.newest_frame) state.session.newest_frame = h.frame;
 }
 

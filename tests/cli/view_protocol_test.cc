@@ -105,5 +105,11 @@ TEST(ViewProtocolTest, Uint16PositionsCarryTheirExtent) {
   EXPECT_FALSE(j.contains("object"));
 }
 
+TEST(ViewProtocolTest, GatewayMessageSaysWhatTheWorkerSendsNext) {
+  EXPECT_EQ(Json::parse(cli::view::GatewayMessage(true, false, 41, -1)),
+            (Json{{"type", "gateway"}, {"following", true}, {"awaiting_ack", false}, {"last_sent", 41}, {"seek", -1}}));
+  EXPECT_EQ(Json::parse(cli::view::GatewayMessage(false, true, -1, 0))["seek"], 0);
+}
+
 }  // namespace
 }  // namespace mpm

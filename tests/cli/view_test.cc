@@ -71,14 +71,20 @@ class PageClient {
     m.json = Json::parse(m.bytes.substr(8, length));
     return m;
   }
-  // Reads until a message satisfies `want` (text messages of other types are skipped).
+  // Reads until a message satisfies `want` within `seconds` (the gateway sends text each
+  // second, so reads never block for long); other messages are skipped. A failure names the
+  // last status the gateway sent for the session and its worker's state.
   template <typename Pred>
-  Message ReadUntil(Pred want, int max_messages = 400) {
-    for (int i = 0; i < max_messages; ++i) {
+  Message ReadUntil(Pred want, int seconds = 60) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (std::chrono::steady_clock::now() < until) {
       Message m = Read();
+      if (!m.binary && m.json.value("type", "") == "session") last_session_ = m.json;
+      if (!m.binary && m.json.value("type", "") == "gateway") last_gateway_ = m.json;
       if (want(m)) return m;
     }
-    ADD_FAILURE() << "no such message in " << max_messages;
+    ADD_FAILURE() << "no such message in " << seconds << " s; last session status "
+                  << last_session_.dump() << "; gateway " << last_gateway_.dump();
     return {};
   }
   static bool IsFrame(const Message& m) { return m.binary; }
@@ -89,6 +95,7 @@ class PageClient {
  private:
   net::io_context ioc_;
   beast::websocket::stream<net::ip::tcp::socket> ws_;
+  Json last_session_, last_gateway_;
 };
 
 // GET path from the gateway's HTTP side.
@@ -222,6 +229,9 @@ TEST_F(ViewTest, ListsSessionsAndFollowsFramesOneAckAtATime) {
   // Created paused: no frame until it runs.
   ASSERT_EQ(RunCommand(Ctl("resume " + *session_)).exit_code, 0);
   const Message first = page.ReadUntil(PageClient::IsFrame);
+  ASSERT_TRUE(first.binary) << "mpmctl status: " << RunCommand(Ctl("status " + *session_)).out
+                            << "\nmpmd log:\n" << testing::ReadAll(*dir_ / "mpmd.log")
+                            << "\nmpmctl view log:\n" << testing::ReadAll(*dir_ / "view.log");
   const Json& h = first.json;
   EXPECT_EQ(first.bytes.substr(0, 4), "MPMF");
   EXPECT_EQ(h["session"], *session_);
@@ -246,10 +256,16 @@ TEST_F(ViewTest, ListsSessionsAndFollowsFramesOneAckAtATime) {
 
   // Frames keep coming, but no second frame before the first is acknowledged.
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+  Json gateway;
   while (std::chrono::steady_clock::now() < until) {
     const Message m = page.Read();  // text only: sessions and status every second
     ASSERT_FALSE(m.binary) << "a frame before the ack";
+    if (m.json.value("type", "") == "gateway") gateway = m.json;
   }
+  // The gateway says why: it waits for the page's ack of the frame it sent, following.
+  EXPECT_EQ(gateway.value("awaiting_ack", false), true) << gateway.dump();
+  EXPECT_EQ(gateway.value("following", false), true) << gateway.dump();
+  EXPECT_EQ(gateway.value("last_sent", std::int64_t{-2}), h["frame"].get<std::int64_t>()) << gateway.dump();
   EXPECT_LE(Json::parse(HttpGet(view_port_, "/stats"))["frames_held"].get<int>(), 1);
   std::int64_t last = h["frame"];
   for (int i = 0; i < 3; ++i) {

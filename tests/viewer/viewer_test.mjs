@@ -371,11 +371,14 @@ async function main() {
     return s.session.state === 'PAUSED' ? s.session.newest_frame : null;
   }, 15000);
   const light = () => page.evaluate(() => ({ frame: viewerState.frame, rx: viewerState.framesReceived,
-                                               n: viewerState.framesRendered, connected: viewerState.connected }));
+                                               n: viewerState.framesRendered, connected: viewerState.connected,
+                                               live: viewerState.live, gateway: viewerState.gateway,
+                                               errors: viewerState.errors.slice(-3) }));
   const caught = await waitFor(async () => { const s = await light(); return s.frame === newest ? s : null; }, 60000, 1000);
   const last = await light();
   check(newest !== null && !!caught, 'the throttled page reaches the newest frame',
-        `newest ${newest}, page ${last.frame} (frames received ${last.rx}, rendered ${last.n}); /stats ${(await httpGet(`${gw.url}stats`)).text}`);
+        `newest ${newest}, page ${last.frame} (frames received ${last.rx}, rendered ${last.n}, live ${last.live}); ` +
+        `gateway ${JSON.stringify(last.gateway)}; errors ${JSON.stringify(last.errors)}; /stats ${(await httpGet(`${gw.url}stats`)).text}`);
   await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
   await viewShot(page, '06-throttled-newest');
 
