@@ -274,7 +274,9 @@ TEST_F(ViewTest, ListsSessionsAndFollowsFramesOneAckAtATime) {
     EXPECT_GT(next.json["frame"].get<std::int64_t>(), last);  // newer: the newest, live
     EXPECT_TRUE(next.json["live"].get<bool>());
     last = next.json["frame"];
-    if (i == 2) EXPECT_LT(JellyCentre(next).y(), 0.5);
+    if (i == 2) {
+      EXPECT_LT(JellyCentre(next).y(), 0.5);
+    }
   }
   // Seek back to frame 0: the jelly where the scene put it; live, it has fallen.
   page.Send({{"op", "ack"}, {"frame", last}});
