@@ -14,6 +14,7 @@
 #include "base/log.h"
 #include "mpm_version.h"
 #include "service/daemon.h"
+#include "session/session_id.h"
 
 namespace {
 
@@ -29,6 +30,7 @@ void GrpcLog(gpr_log_func_args* args) {
 
 int main(int argc, char** argv) {
   mpm::DaemonOptions o;
+  o.node_id = mpm::DefaultNodeId();
   std::string log_level = "info", on_shutdown = "cancel";
   double shutdown_timeout = 10;
   CLI::App app{"mpmd: MLS-MPM simulation daemon (gRPC service mpm.v1.Simulation)"};
@@ -38,6 +40,10 @@ int main(int argc, char** argv) {
     return std::string("mpmd: ") + e.what() + " (see mpmd --help)\n";
   });
   app.add_option("--listen", o.listen, "Address to listen on, host:port (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--node-id", o.node_id,
+                 "This daemon's name in its session ids (s-<node>-<hex>): 1 to 32 of a-z, 0-9, '-' "
+                 "(default: the host name's first label, made so)")
       ->capture_default_str();
   app.add_option("--tls-cert", o.tls_cert, "Server certificate chain (PEM); enables TLS with --tls-key")
       ->check(CLI::ExistingFile);

@@ -11,6 +11,7 @@
 #include <grpcpp/server_builder.h>
 
 #include "base/log.h"
+#include "session/session_id.h"
 
 namespace mpm {
 namespace {
@@ -50,6 +51,8 @@ Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentia
 Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daemon) {
   std::unique_ptr<Daemon> d(new Daemon());
   d->options_ = options;
+  if (d->options_.node_id.empty()) d->options_.node_id = DefaultNodeId();
+  if (Status s = CheckNodeId(d->options_.node_id); !s.ok()) return s;
   if (!options.auth_tokens.empty())
     if (Status s = TokenAuth::Load(options.auth_tokens, &d->auth_); !s.ok()) return s;
   std::shared_ptr<grpc::ServerCredentials> creds;
@@ -61,7 +64,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   SessionLimits limits = options.sessions;
   limits.max_session_memory = options.service.scene.max_session_memory;  // one flag: both checks
   d->sessions_ = std::make_unique<SessionManager>(limits, d->store_.get(), &d->disk_,
-                                                  options.durability);
+                                                  options.durability, d->options_.node_id);
   d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get());
   SimulationService* service = d->service_.get();
   d->sessions_->Recover([service](const std::string& request, SceneSetup* setup) {
@@ -89,6 +92,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   d->server_->GetHealthCheckService()->SetServingStatus(true);
   d->server_->GetHealthCheckService()->SetServingStatus(v1::Simulation::service_full_name(), true);
   Log(LogLevel::kInfo, "mpmd listening on " + options.listen + " (port " + std::to_string(d->port_) +
+                           ", node " + d->options_.node_id +
                            (options.tls_cert.empty() ? ", plaintext" : ", TLS") +
                            (options.tls_client_ca.empty() ? "" : ", client certificates required") +
                            (d->auth_.enabled() ? ", token auth" : "") + ")");

@@ -20,6 +20,7 @@ namespace mpm {
 
 struct DaemonOptions {
   std::string listen = "127.0.0.1:50051";  // host:port; port 0 picks a free one
+  std::string node_id;                     // carried by session ids (session_id.h); empty: DefaultNodeId()
   std::string tls_cert, tls_key;           // PEM files; both or neither
   std::string tls_client_ca;               // PEM; set: clients must present a certificate it signed
   std::string auth_tokens;                 // file of "token client-name" lines; empty: no auth
@@ -34,8 +35,8 @@ struct DaemonOptions {
 
 class Daemon {
  public:
-  // Builds and starts the server. INVALID_ARGUMENT for bad TLS/token files, UNAVAILABLE when
-  // the address cannot be bound.
+  // Builds and starts the server. INVALID_ARGUMENT for a bad node id or bad TLS/token files,
+  // UNAVAILABLE when the address cannot be bound.
   static Status Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daemon);
   ~Daemon();
 

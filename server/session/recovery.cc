@@ -5,6 +5,7 @@
 
 #include "base/log.h"
 #include "session/session_entry.h"
+#include "session/session_id.h"
 
 namespace mpm {
 
@@ -19,6 +20,10 @@ void SessionManager::Recover(const RebuildFn& rebuild) {
     }
     SessionInfo& i = e->info;
     sequence_ = std::max(sequence_, i.sequence);
+    // Held here, it is served here; a front that routes by the id sends its calls elsewhere.
+    if (const std::string node = SessionIdNode(id); !node.empty() && node != node_id_)
+      Log(LogLevel::kWarning, "session " + id + ": its id names node " + node + ", not this node (" +
+                                  node_id_ + "): a front routes its calls to " + node);
     if (IsFinished(i.state)) {
       e->worker_done = true;
       store_->MarkPersisted(id, i.progress.frames_done);

@@ -4,31 +4,17 @@
 #include "session/session_manager.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <random>
 
 #include "base/log.h"
 #include "session/session_entry.h"
+#include "session/session_id.h"
 
 namespace mpm {
-namespace {
-
-std::string NewSessionId() {
-  static std::mt19937_64 rng{std::random_device{}()};
-  static std::mutex mu;
-  std::lock_guard lock(mu);
-  char id[24];
-  std::snprintf(id, sizeof(id), "s-%012llx",
-                static_cast<unsigned long long>(rng() & 0xffffffffffffULL));
-  return id;
-}
-
-}  // namespace
 
 SessionManager::SessionManager(const SessionLimits& limits, FrameStore* store, DataDir* disk,
-                               const DurabilityOptions& durability)
+                               const DurabilityOptions& durability, const std::string& node_id)
     : limits_(limits), store_(store), disk_(disk && disk->enabled() ? disk : nullptr),
-      durability_(durability) {}
+      durability_(durability), node_id_(node_id) {}
 
 SessionManager::~SessionManager() { Shutdown(ShutdownMode::kCancel, std::chrono::seconds(0)); }
 
@@ -154,7 +140,7 @@ Status SessionManager::InsertLocked(const EntryPtr& e, const std::string& reques
   SessionInfo& i = e->info;
   // Again under the lock that inserts: concurrent creates must not pass the limits together.
   if (Status s = CheckQuotaLocked(i.owner); !s.ok()) return s;
-  do i.id = NewSessionId();
+  do i.id = NewSessionId(node_id_);
   while (sessions_.count(i.id));
   i.sequence = ++sequence_;
   e->queue_order = i.sequence;
@@ -177,6 +163,11 @@ Status SessionManager::InsertLocked(const EntryPtr& e, const std::string& reques
 Status SessionManager::FindLocked(const std::string& owner, const std::string& id,
                                   EntryPtr* entry) const {
   auto it = sessions_.find(id);
+  if (it == sessions_.end()) {
+    // Another node's session (a front sent the call here, its owner being down): not gone.
+    const std::string node = SessionIdNode(id);
+    if (!node.empty() && node != node_id_) return {StatusCode::kUnavailable, ForeignSessionMessage(id, node)};
+  }
   if (it == sessions_.end() || it->second->deleted || it->second->info.owner != owner)
     return {StatusCode::kNotFound, SessionNotFound(id)};
   *entry = it->second;

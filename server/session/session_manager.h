@@ -7,6 +7,10 @@
 // Ownership: every call names the calling client (`owner`); a session created by another
 // client answers NOT_FOUND, so its existence does not leak. Without auth every caller is
 // "anonymous". Thread-safe.
+//
+// Nodes (session_id.h): the ids of new sessions carry `node_id`. A call for an id that names
+// another node, and that this manager does not hold, answers UNAVAILABLE naming that node
+// (the owner is down or unreachable, not gone); ids without a node are this node's.
 #pragma once
 
 #include <chrono>
@@ -58,8 +62,9 @@ class ProgressRate;
 class SessionManager {
  public:
   // `disk` (may be null) persists metadata, frames (through `store`) and checkpoints.
+  // `node_id`: a valid node id (CheckNodeId), or empty for ids without a node.
   SessionManager(const SessionLimits& limits, FrameStore* store, DataDir* disk = nullptr,
-                 const DurabilityOptions& durability = {});
+                 const DurabilityOptions& durability = {}, const std::string& node_id = "");
 
   // Loads every session of the data dir: finished ones are listed and streamable; unfinished
   // ones resume from their last checkpoint (QUEUED; PAUSED ones stay PAUSED). Corrupt
@@ -118,6 +123,7 @@ class SessionManager {
   void Shutdown(ShutdownMode mode, std::chrono::steady_clock::duration timeout);
 
   const SessionLimits& limits() const { return limits_; }
+  const std::string& node_id() const { return node_id_; }
   const FrameStore& store() const { return *store_; }
 
  private:
@@ -152,6 +158,7 @@ class SessionManager {
   FrameStore* const store_;
   DataDir* const disk_;
   const DurabilityOptions durability_;
+  const std::string node_id_;
   mutable std::mutex mu_;
   mutable std::condition_variable changed_;
   std::map<std::string, EntryPtr> sessions_;

@@ -88,7 +88,7 @@ class CliTest : public ::testing::Test {
     const CommandResult r = RunCommand(Ctl("--json submit " + args));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
-    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\""))) << r.out;
+    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\""))) << r.out;
     return m.size() > 1 ? m[1].str() : "";
   }
 

@@ -84,7 +84,7 @@ TEST_F(DurabilityTest, KillNineRestartResumesBitForBitAndStreamsReconnect) {
   CommandResult r = RunCommand(Ctl("--json submit " + scene.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
   const std::string id = m[1];
   const fs::path stored = dir_ / "data" / "sessions" / id / "frames";
   const fs::path out = dir_ / "out";
@@ -145,7 +145,7 @@ TEST_F(DurabilityTest, PausedAndQueuedSessionsSurviveARestart) {
   CommandResult r = RunCommand(Ctl("--json submit --paused " + scene.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
   const std::string id = m[1];
   daemon_->Kill(SIGKILL);
   StartDaemon();
@@ -199,7 +199,7 @@ TEST_F(DurabilityTest, RetentionRemovesOldestFinishedSessions) {
     CommandResult r = RunCommand(Ctl("--json submit --watch " + scene.string()));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
-    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
     return m[1].str();
   };
   const std::string old_id = submit();

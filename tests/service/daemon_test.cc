@@ -411,6 +411,8 @@ TEST(MpmdTest, BadFlagsAndFilesExitNonZeroWithOneLine) {
       {{"--auth-tokens", (dir / "short_tokens").string()}, "short_tokens:1: token shorter than 16"},
       {{"--tls-cert", (dir / "short_tokens").string()}, "--tls-cert and --tls-key"},
       {{"--no-such-flag"}, "--no-such-flag"},
+      {{"--node-id", "Node_1"}, "--node-id: \"Node_1\" is not a node id"},
+      {{"--node-id", std::string(33, 'n')}, "--node-id"},
       {{"--listen", test::Address(daemon->port())}, "--listen: cannot listen"},
   };
   for (const auto& [args, text] : cases) {

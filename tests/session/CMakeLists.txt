@@ -6,3 +6,4 @@ mpm_add_test(session_session_manager_test session_manager_test.cc PREFIXED ENGIN
 mpm_add_test(session_data_dir_test data_dir_test.cc PREFIXED mpm_session)
 mpm_add_test(session_scene_recipe_test scene_recipe_test.cc PREFIXED mpm_session)
 mpm_add_test(session_progress_rate_test progress_rate_test.cc PREFIXED mpm_session)
+mpm_add_test(session_session_id_test session_id_test.cc PREFIXED mpm_session)

@@ -1,10 +1,13 @@
 // SessionManager over a FrameStore, without gRPC: the lifecycle and its progress fields,
 // frames equal to a direct engine run, queueing behind max_running, pause / resume /
 // start_paused, cancel (also while meshing) and delete during a run, limits, ownership, waits
-// and shutdown.
+// and shutdown; ids that carry the node, other nodes' ids, recovery of old-style ids.
 #include "session/session_manager.h"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -12,6 +15,7 @@
 
 #include "base/log.h"
 #include "scene/scene_builder.h"
+#include "session/session_id.h"
 #include "support/engine_reference.h"
 #include "support/test_scenes.h"
 
@@ -37,10 +41,12 @@ class SessionManagerTest : public ::testing::Test {
  protected:
   SessionManagerTest() { SetLogLevel(LogLevel::kError); }
 
-  void Start(SessionLimits limits = {}, std::size_t budget = 64 << 20) {
+  void Start(SessionLimits limits = {}, std::size_t budget = 64 << 20, DataDir* disk = nullptr,
+             const std::string& node = "") {
     if (limits.threads == 0) limits.threads = 1;
-    store_ = std::make_unique<FrameStore>(budget);
-    manager_ = std::make_unique<SessionManager>(limits, store_.get());
+    manager_.reset();
+    store_ = std::make_unique<FrameStore>(budget, disk);
+    manager_ = std::make_unique<SessionManager>(limits, store_.get(), disk, DurabilityOptions{}, node);
   }
 
   std::string Create(const SceneSpec& spec, bool paused = false, const std::string& owner = kOwner) {
@@ -357,6 +363,65 @@ TEST_F(SessionManagerTest, ShutdownFinishLetsSessionsComplete) {
   manager_->Shutdown(ShutdownMode::kFinish, 20s);
   EXPECT_EQ(Get(a).state, SessionState::kCompleted);
   EXPECT_EQ(Get(b).state, SessionState::kCompleted);
+}
+
+TEST_F(SessionManagerTest, IdsCarryTheNodeAndOtherNodesIdsAreUnavailable) {
+  Start({}, 64 << 20, nullptr, "n1");
+  const std::string id = Create(SceneSpec{}, /*paused=*/true);
+  EXPECT_EQ(SessionIdNode(id), "n1");
+  EXPECT_EQ(Get(id).id, id);
+
+  // Another node's id: its owner is elsewhere (down, or the front sent the call here).
+  const std::string foreign = "s-n2-0123456789ab";
+  const std::string message = ForeignSessionMessage(foreign, "n2");
+  SessionInfo info;
+  std::shared_ptr<const Frame> frame;
+  bool ready = false;
+  const auto soon = std::chrono::steady_clock::now() + 10ms;
+  for (const Status& s : {manager_->Get(kOwner, foreign, &info), manager_->Pause(kOwner, foreign, &info),
+                          manager_->Resume(kOwner, foreign, &info), manager_->Cancel(kOwner, foreign, &info),
+                          manager_->Delete(kOwner, foreign), manager_->GetFrame(kOwner, foreign, 0, &frame),
+                          manager_->WaitForChange(kOwner, foreign, 0, soon, &info),
+                          manager_->WaitForFrame(kOwner, foreign, 0, soon, &ready)}) {
+    EXPECT_EQ(s.code(), StatusCode::kUnavailable) << s.ToString();
+    EXPECT_EQ(s.message(), message);
+  }
+  // This node's unknown ids, ids without a node, and other clients' sessions: NOT_FOUND.
+  for (const std::string& unknown : {std::string("s-n1-0123456789ab"), std::string("s-0123456789ab"),
+                                     std::string("s-none")})
+    EXPECT_EQ(manager_->Get(kOwner, unknown, &info).code(), StatusCode::kNotFound) << unknown;
+  EXPECT_EQ(manager_->Get("bob", id, &info).code(), StatusCode::kNotFound);
+}
+
+TEST_F(SessionManagerTest, RecoversOldStyleAndOtherNodesIdsItHolds) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / ("mpm_manager_nodes_" + std::to_string(getpid()));
+  std::filesystem::remove_all(root);
+  DataDir disk;
+  ASSERT_TRUE(disk.Open(root).ok());
+  // A data dir of daemons before nodes ("s-<hex>"), and a session whose id names another node
+  // (the dir was moved, or --node-id changed): both held here, so both served here.
+  for (const char* id : {"s-0123456789ab", "s-old-00000000000a"}) {
+    SessionInfo info;
+    info.id = id;
+    info.owner = kOwner;
+    info.state = SessionState::kCompleted;
+    info.create_time = Clock::now();
+    info.sequence = id[2] == '0' ? 1 : 2;
+    ASSERT_TRUE(disk.WriteInfo(info).ok());
+  }
+  Start({}, 64 << 20, &disk, "n1");
+  manager_->Recover([](const std::string&, SceneSetup*) { return Status::Ok(); });
+  EXPECT_EQ(Get("s-0123456789ab").state, SessionState::kCompleted);
+  EXPECT_EQ(Get("s-old-00000000000a").state, SessionState::kCompleted);
+  EXPECT_EQ(manager_->List(kOwner).size(), 2u);
+  const std::string fresh = Create(SceneSpec{}, /*paused=*/true);
+  EXPECT_EQ(SessionIdNode(fresh), "n1");
+  EXPECT_EQ(manager_->List(kOwner).front().id, fresh);  // newest first, after the recovered ones
+  ASSERT_TRUE(manager_->Delete(kOwner, "s-0123456789ab").ok());
+  EXPECT_FALSE(std::filesystem::exists(root / "sessions" / "s-0123456789ab"));
+  manager_.reset();
+  std::filesystem::remove_all(root);
 }
 
 }  // namespace
