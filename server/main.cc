@@ -90,6 +90,9 @@ int main(int argc, char** argv) {
                  "How long CreateSession waits for a scene's admission (meshes loaded, cost "
                  "estimated) to answer a refusal itself; a later refusal ends the session FAILED")
       ->capture_default_str()->check(CLI::Range(0, 60000));
+  app.add_flag("--require-session-metadata", o.service.require_session_metadata,
+               "Refuse session-scoped calls without 'x-mpm-session: <id>' metadata (INVALID_ARGUMENT); "
+               "behind a balancer that routes on it, a call without it would land on any node");
   app.add_option("--data-dir", o.data_dir,
                  "Keep every frame, session and checkpoint on disk here; recover them on start");
   app.add_option("--checkpoint-every", o.durability.checkpoint_every,

@@ -1,48 +1,21 @@
 #include "cli/connection.h"
 
 #include <cstdio>
-#include <fstream>
-#include <sstream>
+
+#include "channel/client_channel.h"
+#include "channel/metadata.h"
 
 namespace mpm::cli {
-namespace {
-
-bool ReadPem(const std::string& path, const char* flag, std::string* out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = std::string(flag) + ": cannot read " + path;
-    return false;
-  }
-  std::ostringstream s;
-  s << in.rdbuf();
-  *out = s.str();
-  return true;
-}
-
-}  // namespace
 
 bool Connection::Open(const GlobalOptions& options, std::string* error) {
   options_ = options;
   std::shared_ptr<grpc::ChannelCredentials> creds;
-  if (options.tls_ca.empty() && options.tls_cert.empty()) {
-    creds = grpc::InsecureChannelCredentials();
-  } else {
-    grpc::SslCredentialsOptions ssl;
-    if (!options.tls_ca.empty() && !ReadPem(options.tls_ca, "--tls-ca", &ssl.pem_root_certs, error)) return false;
-    if (options.tls_cert.empty() != options.tls_key.empty()) {
-      *error = "--tls-cert and --tls-key: give both or neither";
-      return false;
-    }
-    if (!options.tls_cert.empty() &&
-        (!ReadPem(options.tls_cert, "--tls-cert", &ssl.pem_cert_chain, error) ||
-         !ReadPem(options.tls_key, "--tls-key", &ssl.pem_private_key, error)))
-      return false;
-    creds = grpc::SslCredentials(ssl);
+  if (Status s = ClientCredentials({options.tls_ca, options.tls_cert, options.tls_key}, "--tls", &creds);
+      !s.ok()) {
+    *error = s.message();
+    return false;
   }
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(-1);  // GetFrame replies; streams stay in 1 MiB chunks
-  args.SetMaxSendMessageSize(-1);     // scenes with embedded meshes
-  channel_ = grpc::CreateCustomChannel(options.server, creds, args);
+  channel_ = OpenClientChannel(options.server, creds);
   sim_ = v1::Simulation::NewStub(channel_);
   health_ = grpc::health::v1::Health::NewStub(channel_);
   return true;
@@ -50,10 +23,17 @@ bool Connection::Open(const GlobalOptions& options, std::string* error) {
 
 std::unique_ptr<grpc::ClientContext> Connection::Context(bool unary) const {
   auto context = std::make_unique<grpc::ClientContext>();
-  if (!options_.token.empty()) context->AddMetadata("authorization", "Bearer " + options_.token);
+  if (!options_.token.empty()) context->AddMetadata(kAuthorizationMetadata, "Bearer " + options_.token);
   if (unary && options_.timeout > 0)
     context->set_deadline(std::chrono::system_clock::now() +
                           std::chrono::milliseconds(static_cast<long long>(options_.timeout * 1000)));
+  return context;
+}
+
+std::unique_ptr<grpc::ClientContext> Connection::SessionContext(const std::string& session_id,
+                                                                bool unary) const {
+  auto context = Context(unary);
+  AddSessionMetadata(context.get(), session_id);
   return context;
 }
 

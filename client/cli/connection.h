@@ -34,8 +34,13 @@ class Connection {
 
   v1::Simulation::Stub& sim() { return *sim_; }
   grpc::health::v1::Health::Stub& health() { return *health_; }
-  // A context with the token and, for unary calls, the --timeout deadline.
+  // A context with the token and, for unary calls, the --timeout deadline: for the calls that
+  // name no session (CreateSession, ListSessions, health).
   std::unique_ptr<grpc::ClientContext> Context(bool unary = true) const;
+  // The same plus the session's id as x-mpm-session metadata (channel/metadata.h), for every
+  // session-scoped call, so that a balancer routes it to the session's node.
+  std::unique_ptr<grpc::ClientContext> SessionContext(const std::string& session_id,
+                                                      bool unary = true) const;
   const GlobalOptions& options() const { return options_; }
 
  private:

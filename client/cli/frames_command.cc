@@ -43,7 +43,7 @@ int FetchFrames(Connection& connection, const FramesOptions& o) {
   get.set_session_id(o.session_id);
   int attempts = 0;
   for (;;) {  // the daemon may be restarting
-    grpc::Status st = connection.sim().GetSession(connection.Context().get(), get, &session);
+    grpc::Status st = connection.sim().GetSession(connection.SessionContext(o.session_id).get(), get, &session);
     if (st.ok()) break;
     if (st.error_code() != grpc::StatusCode::UNAVAILABLE || ++attempts > o.retries)
       return ReportRpcError("frames", st);
@@ -99,7 +99,7 @@ int FetchFrames(Connection& connection, const FramesOptions& o) {
     request.set_from_frame(missing[next]);
     if (o.to || missing.back() < session.progress().frames_total() - 1) request.set_to_frame(missing.back());
     else request.clear_to_frame();  // follow to the end, which may come early (cancelled)
-    auto context = connection.Context(/*unary=*/false);
+    auto context = connection.SessionContext(o.session_id, /*unary=*/false);
     auto reader = connection.sim().StreamFrames(context.get(), request);
     FrameAssembler assembler;
     v1::FrameChunk chunk;

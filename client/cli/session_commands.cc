@@ -26,7 +26,7 @@ int Watch(Connection& c, const std::string& id) {
   const GlobalOptions& g = c.options();
   v1::WatchSessionRequest request;
   request.set_session_id(id);
-  auto context = c.Context(/*unary=*/false);
+  auto context = c.SessionContext(id, /*unary=*/false);
   auto reader = c.sim().WatchSession(context.get(), request);
   ProgressDisplay display(!g.json && (g.progress || StdoutIsTerminal()));
   v1::SessionEvent event;
@@ -92,7 +92,7 @@ int Submit(Connection& c, const SubmitOptions& o) {
   if (watch_code != kExitOk) return watch_code;
   v1::GetSessionRequest get;
   get.set_session_id(session.id());
-  if (grpc::Status st = c.sim().GetSession(c.Context().get(), get, &session); !st.ok())
+  if (grpc::Status st = c.sim().GetSession(c.SessionContext(session.id()).get(), get, &session); !st.ok())
     return ReportRpcError("submit", st);
   if (!o.watch && !g.json) std::printf("%s\n", SessionLine(session).c_str());
   return EndCode(session);
@@ -127,7 +127,7 @@ int ShowStatus(Connection& c, const std::string& id) {
   v1::GetSessionRequest request;
   request.set_session_id(id);
   v1::Session session;
-  if (grpc::Status st = c.sim().GetSession(c.Context().get(), request, &session); !st.ok())
+  if (grpc::Status st = c.sim().GetSession(c.SessionContext(id).get(), request, &session); !st.ok())
     return ReportRpcError("status", st);
   Print(c.options(), session, true);
   return kExitOk;
@@ -138,12 +138,12 @@ int Control(Connection& c, const std::string& verb, const std::string& id) {
   request.set_session_id(id);
   v1::Session session;
   grpc::Status st;
-  if (verb == "pause") st = c.sim().PauseSession(c.Context().get(), request, &session);
-  else if (verb == "resume") st = c.sim().ResumeSession(c.Context().get(), request, &session);
-  else if (verb == "cancel") st = c.sim().CancelSession(c.Context().get(), request, &session);
+  if (verb == "pause") st = c.sim().PauseSession(c.SessionContext(id).get(), request, &session);
+  else if (verb == "resume") st = c.sim().ResumeSession(c.SessionContext(id).get(), request, &session);
+  else if (verb == "cancel") st = c.sim().CancelSession(c.SessionContext(id).get(), request, &session);
   else {
     v1::DeleteSessionResponse response;
-    st = c.sim().DeleteSession(c.Context().get(), request, &response);
+    st = c.sim().DeleteSession(c.SessionContext(id).get(), request, &response);
     if (!st.ok()) return ReportRpcError(verb.c_str(), st);
     if (c.options().json) std::printf("%s\n", ToJson(response).c_str());
     else std::printf("deleted %s\n", id.c_str());

@@ -3,7 +3,7 @@
 find_package(gRPC CONFIG REQUIRED)
 add_library(mpm_service auth.cc daemon.cc grpc_status.cc proto_convert.cc request_parse.cc
             simulation_service.cc)
-target_link_libraries(mpm_service PUBLIC mpm_session mpm_wire_proto mpm_grpc gRPC::grpc++ PRIVATE gRPC::grpc++_reflection mpm_options)
+target_link_libraries(mpm_service PUBLIC mpm_session mpm_wire_proto mpm_grpc mpm_channel gRPC::grpc++ PRIVATE gRPC::grpc++_reflection mpm_options)
 
 find_package(CLI11 REQUIRED)
 add_executable(mpmd ../main.cc)

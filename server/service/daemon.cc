@@ -1,8 +1,6 @@
 #include "service/daemon.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -11,19 +9,11 @@
 #include <grpcpp/server_builder.h>
 
 #include "base/log.h"
+#include "channel/client_channel.h"
 #include "session/session_id.h"
 
 namespace mpm {
 namespace {
-
-Status ReadFile(const std::string& path, const char* flag, std::string* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InvalidArgumentError(std::string(flag) + ": cannot read " + path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  *out = s.str();
-  return Status::Ok();
-}
 
 Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentials>* creds) {
   if (o.tls_cert.empty() != o.tls_key.empty())
@@ -35,11 +25,11 @@ Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentia
   }
   grpc::SslServerCredentialsOptions ssl;
   grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
-  if (Status s = ReadFile(o.tls_key, "--tls-key", &pair.private_key); !s.ok()) return s;
-  if (Status s = ReadFile(o.tls_cert, "--tls-cert", &pair.cert_chain); !s.ok()) return s;
+  if (Status s = ReadPemFile(o.tls_key, "--tls-key", &pair.private_key); !s.ok()) return s;
+  if (Status s = ReadPemFile(o.tls_cert, "--tls-cert", &pair.cert_chain); !s.ok()) return s;
   ssl.pem_key_cert_pairs.push_back(pair);
   if (!o.tls_client_ca.empty()) {
-    if (Status s = ReadFile(o.tls_client_ca, "--tls-client-ca", &ssl.pem_root_certs); !s.ok()) return s;
+    if (Status s = ReadPemFile(o.tls_client_ca, "--tls-client-ca", &ssl.pem_root_certs); !s.ok()) return s;
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   *creds = grpc::SslServerCredentials(ssl);

@@ -10,6 +10,7 @@
 #include "base/checksum.h"
 #include "base/log.h"
 #include "base/message_text.h"
+#include "channel/metadata.h"
 #include "scene/mesh_resolver.h"
 #include "scene/scene_builder.h"
 #include "service/grpc_status.h"
@@ -40,32 +41,22 @@ void NameObjects(const SessionInfo& info, const FrameContentSpec& spec, const Fr
   header->collider_names.resize(std::min(header->collider_names.size(), frame.collider_meshes.size()));
 }
 
-// Runs `body` as the handler of `method`: authenticates, converts exceptions to INTERNAL,
-// logs failures with the session id, maps the Status.
-grpc::Status Handle(const char* method, const std::string& session_id, const TokenAuth& auth,
-                    const grpc::ServerContext& context, std::atomic<int>* active_calls,
-                    const std::function<Status(const std::string& owner)>& body) {
-  struct Count {
-    std::atomic<int>* n;
-    ~Count() { --*n; }
-  } count{active_calls};
-  ++*active_calls;
-  Status status;
-  std::string owner;
-  try {
-    status = auth.Authenticate(context, &owner);
-    if (status.ok()) status = body(owner);
-  } catch (const std::exception& e) {
-    status = InternalError(std::string("unexpected error: ") + e.what());
-  } catch (...) {
-    status = InternalError("unexpected error");
+// x-mpm-session of a session-scoped call for session `id` (channel/metadata.h): when present,
+// every value must be `id` (a balancer routed the call by it); `required`
+// (--require-session-metadata): it must be present.
+Status CheckSessionMetadata(const grpc::ServerContext& context, const std::string& id, bool required) {
+  const auto [begin, end] = context.client_metadata().equal_range(kSessionMetadata);
+  if (begin == end && required)
+    return InvalidArgumentError(std::string("missing \"") + kSessionMetadata +
+                                ": <session id>\" metadata: this daemon (--require-session-metadata) "
+                                "needs every session-scoped call to name its session there");
+  for (auto it = begin; it != end; ++it) {
+    const std::string_view value(it->second.data(), it->second.size());
+    if (value != id)
+      return InvalidArgumentError(std::string(kSessionMetadata) + " metadata \"" + CapEcho(value) +
+                                  "\" is not the request's session_id \"" + CapEcho(id) + "\"");
   }
-  if (!status.ok()) {
-    const LogLevel level = status.code() == StatusCode::kInternal ? LogLevel::kError : LogLevel::kWarning;
-    Log(level, std::string(method) + (session_id.empty() ? "" : " session " + session_id) +
-                   (owner.empty() ? "" : " client " + owner) + " failed: " + status.ToString());
-  }
-  return ToGrpcStatus(status);
+  return Status::Ok();
 }
 
 Status CheckLabels(const google::protobuf::Map<std::string, std::string>& labels, const char* field) {
@@ -95,6 +86,34 @@ struct RawRequestHandler<grpc::ServerWriter<Response>> {
 };
 
 }  // namespace
+
+grpc::Status SimulationService::Handle(const char* method, const std::string* session_id,
+                                       const grpc::ServerContext& context,
+                                       const std::function<Status(const std::string& owner)>& body) {
+  struct Count {
+    std::atomic<int>* n;
+    ~Count() { --*n; }
+  } count{&active_calls_};
+  ++active_calls_;
+  Status status;
+  std::string owner;
+  try {
+    status = auth_->Authenticate(context, &owner);
+    if (status.ok() && session_id)
+      status = CheckSessionMetadata(context, *session_id, options_.require_session_metadata);
+    if (status.ok()) status = body(owner);
+  } catch (const std::exception& e) {
+    status = InternalError(std::string("unexpected error: ") + e.what());
+  } catch (...) {
+    status = InternalError("unexpected error");
+  }
+  if (!status.ok()) {
+    const LogLevel level = status.code() == StatusCode::kInternal ? LogLevel::kError : LogLevel::kWarning;
+    Log(level, std::string(method) + (session_id && !session_id->empty() ? " session " + *session_id : "") +
+                   (owner.empty() ? "" : " client " + owner) + " failed: " + status.ToString());
+  }
+  return ToGrpcStatus(status);
+}
 
 SimulationService::SimulationService(const ServiceOptions& options, const TokenAuth* auth,
                                      SessionManager* sessions)
@@ -136,8 +155,7 @@ void SimulationService::OwnParse(const char* rpc, grpc::Status (SimulationServic
                                    const grpc::ByteBuffer* bytes, Out* out) {
     Request request;
     if (Status parsed = ParseRequest(*bytes, &request); !parsed.ok())
-      return Handle(rpc, "", *self->auth_, *context, &self->active_calls_,
-                    [&](const std::string&) { return parsed; });
+      return self->Handle(rpc, nullptr, *context, [&](const std::string&) { return parsed; });
     return (self->*handler)(context, &request, out);
   };
   AddMethod(new grpc::internal::RpcServiceMethod(path, RawRequestHandler<Out>::kRpcType,
@@ -221,14 +239,14 @@ Status SimulationService::Create(const std::string& owner, const v1::CreateSessi
 grpc::Status SimulationService::CreateSession(grpc::ServerContext* context,
                                               const v1::CreateSessionRequest* request,
                                               v1::Session* response) {
-  return Handle("CreateSession", "", *auth_, *context, &active_calls_,
+  return Handle("CreateSession", nullptr, *context,
                 [&](const std::string& owner) { return Create(owner, *request, response); });
 }
 
 grpc::Status SimulationService::GetSession(grpc::ServerContext* context,
                                            const v1::GetSessionRequest* request,
                                            v1::Session* response) {
-  return Handle("GetSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("GetSession", &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     Status s = sessions_->Get(owner, request->session_id(), &info);
     if (s.ok()) ToProto(info, response);
@@ -239,7 +257,7 @@ grpc::Status SimulationService::GetSession(grpc::ServerContext* context,
 grpc::Status SimulationService::ListSessions(grpc::ServerContext* context,
                                              const v1::ListSessionsRequest* request,
                                              v1::ListSessionsResponse* response) {
-  return Handle("ListSessions", "", *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("ListSessions", nullptr, *context, [&](const std::string& owner) {
     if (request->page_size() < 0 || request->page_size() > 1000)
       return InvalidArgumentError("page_size: must be in [0, 1000] (0 = 50)");
     const int page_size = request->page_size() == 0 ? 50 : request->page_size();
@@ -279,7 +297,7 @@ grpc::Status SimulationService::ListSessions(grpc::ServerContext* context,
 grpc::Status SimulationService::Act(const char* rpc, SessionAction action,
                                     grpc::ServerContext* context, const v1::SessionRequest* request,
                                     v1::Session* response) {
-  return Handle(rpc, request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle(rpc, &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     Status s = (sessions_->*action)(owner, request->session_id(), &info);
     if (s.ok()) ToProto(info, response);
@@ -305,7 +323,7 @@ grpc::Status SimulationService::CancelSession(grpc::ServerContext* context,
 grpc::Status SimulationService::DeleteSession(grpc::ServerContext* context,
                                               const v1::SessionRequest* request,
                                               v1::DeleteSessionResponse* response) {
-  return Handle("DeleteSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("DeleteSession", &request->session_id(), *context, [&](const std::string& owner) {
     Status s = sessions_->Delete(owner, request->session_id());
     if (s.ok()) response->set_session_id(request->session_id());
     return s;
@@ -350,7 +368,7 @@ Status SimulationService::Watch(grpc::ServerContext* context, const std::string&
 grpc::Status SimulationService::WatchSession(grpc::ServerContext* context,
                                              const v1::WatchSessionRequest* request,
                                              grpc::ServerWriter<v1::SessionEvent>* writer) {
-  return Handle("WatchSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("WatchSession", &request->session_id(), *context, [&](const std::string& owner) {
     return Watch(context, owner, request->session_id(), writer);
   });
 }
@@ -424,14 +442,14 @@ Status SimulationService::Stream(grpc::ServerContext* context, const std::string
 grpc::Status SimulationService::StreamFrames(grpc::ServerContext* context,
                                              const v1::StreamFramesRequest* request,
                                              grpc::ServerWriter<v1::FrameChunk>* writer) {
-  return Handle("StreamFrames", request->session_id(), *auth_, *context, &active_calls_,
+  return Handle("StreamFrames", &request->session_id(), *context,
                 [&](const std::string& owner) { return Stream(context, owner, *request, writer); });
 }
 
 grpc::Status SimulationService::GetFrame(grpc::ServerContext* context,
                                          const v1::GetFrameRequest* request,
                                          v1::GetFrameResponse* response) {
-  return Handle("GetFrame", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("GetFrame", &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     if (Status s = sessions_->Get(owner, request->session_id(), &info); !s.ok()) return s;
     FrameContentSpec spec;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct ServiceOptions {
   // How long CreateSession waits for the admission (meshes loaded, cost estimated) to answer a
   // refusal itself; a later refusal ends the session FAILED.
   std::chrono::milliseconds admission_wait{50};
+  // Session-scoped calls must carry x-mpm-session (channel/metadata.h); without it a balancer
+  // could not route them. When present it must equal the request's session_id either way.
+  bool require_session_metadata = false;
 };
 
 class SimulationService final : public v1::Simulation::Service {
@@ -70,6 +74,12 @@ class SimulationService final : public v1::Simulation::Service {
   // Pause, Resume and Cancel: a session-scoped action of the manager that answers the session.
   using SessionAction = Status (SessionManager::*)(const std::string& owner, const std::string& id,
                                                    SessionInfo* info);
+  // Runs `body` as the handler of `method`: counts the call, authenticates, checks the
+  // x-mpm-session metadata of a session-scoped call (`session_id`: the request's; null for the
+  // calls that name no session), converts exceptions to INTERNAL, logs failures with the
+  // session id, maps the Status.
+  grpc::Status Handle(const char* method, const std::string* session_id, const grpc::ServerContext& context,
+                      const std::function<Status(const std::string& owner)>& body);
   grpc::Status Act(const char* rpc, SessionAction action, grpc::ServerContext* context,
                    const v1::SessionRequest* request, v1::Session* response);
   // Replaces gRPC's handler of `rpc` by one that parses the request bytes (a bad request:

@@ -58,9 +58,11 @@ class CliTest : public ::testing::Test {
     std::ofstream(*dir_ / "tokens") << "# test tokens\nalice-token-0123456789 alice\nbob-token-0123456789abc bob\n";
     port_ = testing::FreePort();
     // --admission-wait-ms: a refused scene is submit's error even on a loaded machine.
+    // --require-session-metadata: every session-scoped call of mpmctl must name its session in
+    // x-mpm-session (for a balancer), or the daemon refuses it.
     daemon_ = new Process({kMpmd, "--listen", "127.0.0.1:" + std::to_string(port_), "--auth-tokens",
                            (*dir_ / "tokens").string(), "--admission-wait-ms", "20000",
-                           "--log-level", "warning"},
+                           "--require-session-metadata", "--log-level", "warning"},
                           (*dir_ / "mpmd.log").string());
     for (int i = 0; i < 100; ++i) {
       if (RunCommand(Ctl("health")).exit_code == 0) return;

@@ -57,7 +57,8 @@ class DurabilityTest : public ::testing::Test {
   }
   void StartDaemon(const std::string& extra = "") {
     std::vector<std::string> argv = {kMpmd, "--listen", "127.0.0.1:" + std::to_string(port_), "--data-dir",
-                                     (dir_ / "data").string(), "--checkpoint-every", "5"};
+                                     (dir_ / "data").string(), "--checkpoint-every", "5",
+                                     "--require-session-metadata"};
     if (!extra.empty()) argv.push_back(extra);
     daemon_ = std::make_unique<Process>(argv, (dir_ / ("mpmd" + std::to_string(starts_++) + ".log")).string());
     for (int i = 0; i < 100; ++i) {

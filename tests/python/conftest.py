@@ -46,10 +46,12 @@ class Daemon:
             env = dict(os.environ, OMP_WAIT_POLICY="passive")
             env.pop("MPM_MESH_PATH", None)
             # --admission-wait-ms: a refused scene is submit's error even on a loaded machine.
+            # --require-session-metadata: every session-scoped call of the client must name its
+            # session in x-mpm-session (for a balancer), or the daemon refuses it.
             self.proc = subprocess.Popen(
                 [MPMD, "--listen", self.address, "--threads", "1", "--max-running", "2",
                  "--frame-memory", "256MiB", "--admission-wait-ms", "20000",
-                 "--log-level", "warning", *extra],
+                 "--require-session-metadata", "--log-level", "warning", *extra],
                 stdout=self.log, stderr=subprocess.STDOUT, env=env)
             if self._wait_ready():
                 return

@@ -6,6 +6,10 @@
             print(frame.index, frame.positions.mean(axis=0))
 
 Every failed call raises an MpmError subclass (errors.py) with the gRPC code and details.
+
+Every session-scoped call carries its session's id as request metadata (SESSION_METADATA,
+"x-mpm-session"), so that a balancer in front of several daemons routes it to the session's
+node; CreateSession, ListSessions and health checks carry none.
 """
 
 import datetime
@@ -21,6 +25,11 @@ from .frames import FrameAssembler, decode_frame
 from .scene import check_enums, load_scene
 
 _pb = simulation_pb2
+
+# Request metadata of the protocol (server/channel/metadata.h): the session of a session-scoped
+# call, and ListSessions' "this daemon's own sessions only".
+SESSION_METADATA = "x-mpm-session"
+LOCAL_METADATA = "x-mpm-local"
 
 
 class SessionState(str, enum.Enum):
@@ -179,16 +188,25 @@ class Client:
     def __repr__(self):
         return "Client(%r)" % self.address
 
-    # One unary call; gRPC errors become MpmError subclasses.
-    def _call(self, method, request, timeout=None):
+    def _metadata_for(self, session_id):
+        """The token, plus x-mpm-session for a call about `session_id` (None: no session). An id
+        that is not printable ASCII cannot be a metadata value: the daemon answers NotFound."""
+        if session_id is None or not all(" " <= c <= "~" for c in session_id):
+            return self._metadata
+        return self._metadata + [(SESSION_METADATA, session_id)]
+
+    # One unary call; gRPC errors become MpmError subclasses. session_id: the session a
+    # session-scoped call is about.
+    def _call(self, method, request, timeout=None, session_id=None):
         try:
             return getattr(self._stub, method)(request, timeout=timeout or self.timeout,
-                                               metadata=self._metadata)
+                                               metadata=self._metadata_for(session_id))
         except grpc.RpcError as e:
             raise errors.from_rpc_error(e) from None
 
-    def _stream(self, method, request, timeout=None):
-        return getattr(self._stub, method)(request, timeout=timeout, metadata=self._metadata)
+    def _stream(self, method, request, timeout=None, session_id=None):
+        return getattr(self._stub, method)(request, timeout=timeout,
+                                           metadata=self._metadata_for(session_id))
 
     def submit(self, scene, start_paused=False, labels=None, mesh_path=None, scene_dir=None):
         """Creates a session running `scene`: a path to a JSON file, a JSON string, a dict or an
@@ -206,7 +224,8 @@ class Client:
 
     def session(self, session_id):
         """The session of this id (NotFound if unknown or another client's)."""
-        return Session(self, self._call("GetSession", _pb.GetSessionRequest(session_id=session_id)))
+        return Session(self, self._call("GetSession", _pb.GetSessionRequest(session_id=session_id),
+                                        session_id=session_id))
 
     def sessions(self, states=None, labels=None):
         """This client's sessions, newest first; states: names ("RUNNING") to filter on."""
@@ -294,11 +313,13 @@ class Session:
 
     def refresh(self):
         """Asks the daemon for the session's current state; returns self."""
-        self.info = self._client._call("GetSession", _pb.GetSessionRequest(session_id=self.id))
+        self.info = self._client._call("GetSession", _pb.GetSessionRequest(session_id=self.id),
+                                       session_id=self.id)
         return self
 
     def _control(self, method):
-        self.info = self._client._call(method, _pb.SessionRequest(session_id=self.id))
+        self.info = self._client._call(method, _pb.SessionRequest(session_id=self.id),
+                                       session_id=self.id)
         return self
 
     def pause(self):
@@ -315,7 +336,8 @@ class Session:
 
     def delete(self):
         """Cancels the session if needed and frees its frames; later calls raise NotFound."""
-        self._client._call("DeleteSession", _pb.SessionRequest(session_id=self.id))
+        self._client._call("DeleteSession", _pb.SessionRequest(session_id=self.id),
+                           session_id=self.id)
 
     def watch(self, timeout=None):
         """Iterates over the session's events (Event): a SNAPSHOT first, then one per state
@@ -324,7 +346,7 @@ class Session:
         end state. Each event updates this Session.
         timeout: seconds for the whole stream (DeadlineExceeded, also a TimeoutError, after)."""
         call = self._client._stream("WatchSession", _pb.WatchSessionRequest(session_id=self.id),
-                                    timeout=timeout)
+                                    timeout=timeout, session_id=self.id)
         try:
             for event in call:
                 self.info = event.session
@@ -402,7 +424,7 @@ class Session:
                                               stride=stride, content=content)
             if to_frame is not None:
                 request.to_frame = to_frame
-            call = self._client._stream("StreamFrames", request)
+            call = self._client._stream("StreamFrames", request, session_id=self.id)
             assembler = FrameAssembler()
             try:
                 for chunk in call:
@@ -431,7 +453,8 @@ class Session:
         import zlib
         response = self._client._call("GetFrame", _pb.GetFrameRequest(
             session_id=self.id, frame=index,
-            content=self._content(particles, meshes, attributes, position_encoding, colliders)))
+            content=self._content(particles, meshes, attributes, position_encoding, colliders)),
+            session_id=self.id)
         crc = zlib.crc32(response.data) & 0xFFFFFFFF
         if crc != response.crc32 or len(response.data) != response.header.total_bytes:
             raise errors.DataLoss("frame %d: CRC-32 or size mismatch" % index)

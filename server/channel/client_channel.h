@@ -1,0 +1,41 @@
+// A client channel to an mpmd: plaintext, TLS, or mutual TLS from PEM files. mpmctl's
+// connection and the daemon's channels to its peers (--peers) both open theirs here.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <grpcpp/channel.h>
+#include <grpcpp/client_context.h>
+#include <grpcpp/security/credentials.h>
+
+#include "base/status.h"
+
+namespace mpm {
+
+// PEM file paths; all empty: plaintext.
+struct ClientTls {
+  std::string ca;         // CA bundle that verifies the daemon (TLS)
+  std::string cert, key;  // client certificate and key (mutual TLS): both or neither
+};
+
+// Reads a PEM (or any) file whole; INVALID_ARGUMENT "<flag>: cannot read <path>".
+Status ReadPemFile(const std::string& path, const std::string& flag, std::string* out);
+
+// Credentials for `tls`. Errors name the flags `flags` + "-ca", "-cert", "-key" (`flags`: e.g.
+// "--tls" or "--peer-tls"): INVALID_ARGUMENT for a file that cannot be read or a certificate
+// without its key.
+Status ClientCredentials(const ClientTls& tls, const std::string& flags,
+                         std::shared_ptr<grpc::ChannelCredentials>* creds);
+
+// A channel to `address` (host:port) without message size limits (GetFrame replies, scenes
+// with embedded meshes; streams stay in 1 MiB chunks).
+std::shared_ptr<grpc::Channel> OpenClientChannel(const std::string& address,
+                                                 const std::shared_ptr<grpc::ChannelCredentials>& creds);
+
+// Adds x-mpm-session: `session_id` (metadata.h) to a session-scoped call. An id that is not
+// printable ASCII cannot be a metadata value (gRPC would refuse the call): none is added, and
+// the daemon answers NOT_FOUND for it as for any unknown id.
+void AddSessionMetadata(grpc::ClientContext* context, const std::string& session_id);
+
+}  // namespace mpm
