@@ -90,6 +90,18 @@ int main(int argc, char** argv) {
                  "How long CreateSession waits for a scene's admission (meshes loaded, cost "
                  "estimated) to answer a refusal itself; a later refusal ends the session FAILED")
       ->capture_default_str()->check(CLI::Range(0, 60000));
+  app.add_option("--peers", o.peers.peers,
+                 "The other daemons of this service, node=host:port,...: ListSessions answers the "
+                 "caller's sessions on all of them (this node's own entry is skipped)");
+  app.add_option("--peer-tls-ca", o.peers.tls.ca, "CA bundle (PEM) that verifies the peers: TLS to them")
+      ->check(CLI::ExistingFile);
+  app.add_option("--peer-tls-cert", o.peers.tls.cert, "Client certificate (PEM) for peers that require one")
+      ->check(CLI::ExistingFile);
+  app.add_option("--peer-tls-key", o.peers.tls.key, "Its private key (PEM)")->check(CLI::ExistingFile);
+  int peer_timeout_ms = static_cast<int>(o.peers.timeout.count());
+  app.add_option("--peer-timeout-ms", peer_timeout_ms,
+                 "How long ListSessions waits for a peer's answer before naming it unreachable")
+      ->capture_default_str()->check(CLI::Range(1, 60000));
   app.add_flag("--require-session-metadata", o.service.require_session_metadata,
                "Refuse session-scoped calls without 'x-mpm-session: <id>' metadata (INVALID_ARGUMENT); "
                "behind a balancer that routes on it, a call without it would land on any node");
@@ -121,6 +133,7 @@ int main(int argc, char** argv) {
   o.on_shutdown = on_shutdown == "finish" ? mpm::ShutdownMode::kFinish : mpm::ShutdownMode::kCancel;
   o.shutdown_timeout = std::chrono::milliseconds(static_cast<long long>(shutdown_timeout * 1000));
   o.service.admission_wait = std::chrono::milliseconds(admission_wait_ms);
+  o.peers.timeout = std::chrono::milliseconds(peer_timeout_ms);
 
   // Signals go to the waiter thread only (blocked everywhere before any thread starts).
   sigset_t signals;

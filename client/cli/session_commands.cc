@@ -1,7 +1,9 @@
 #include "cli/session_commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <thread>
+#include <vector>
 
 #include "cli/output.h"
 #include "cli/scene_embed.h"
@@ -112,14 +114,23 @@ int List(Connection& c, const std::string& state) {
   }
   request.set_page_size(1000);
   std::size_t count = 0;
+  std::vector<std::string> unreachable;  // nodes that did not answer the daemon, in order
   do {
     v1::ListSessionsResponse response;
     if (grpc::Status st = c.sim().ListSessions(c.Context().get(), request, &response); !st.ok())
       return ReportRpcError("list", st);
     for (const v1::Session& s : response.sessions()) Print(g, s, false), ++count;
+    for (const std::string& node : response.unreachable_nodes())
+      if (std::find(unreachable.begin(), unreachable.end(), node) == unreachable.end()) unreachable.push_back(node);
     request.set_page_token(response.next_page_token());
   } while (!request.page_token().empty());
   if (count == 0 && !g.json && !g.quiet) std::printf("no sessions\n");
+  if (!unreachable.empty()) {
+    std::string nodes;
+    for (const std::string& node : unreachable) nodes += (nodes.empty() ? "" : ", ") + node;
+    std::fprintf(stderr, "mpmctl list: not reachable: node%s %s (their sessions are not listed)\n",
+                 unreachable.size() > 1 ? "s" : "", nodes.c_str());
+  }
   return kExitOk;
 }
 

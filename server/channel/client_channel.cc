@@ -40,10 +40,17 @@ Status ClientCredentials(const ClientTls& tls, const std::string& flags,
 }
 
 std::shared_ptr<grpc::Channel> OpenClientChannel(const std::string& address,
-                                                 const std::shared_ptr<grpc::ChannelCredentials>& creds) {
+                                                 const std::shared_ptr<grpc::ChannelCredentials>& creds,
+                                                 std::chrono::milliseconds max_reconnect_backoff) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(-1);
   args.SetMaxSendMessageSize(-1);
+  if (max_reconnect_backoff.count() > 0) {
+    const int ms = static_cast<int>(max_reconnect_backoff.count());
+    args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, std::min(ms, 1000));
+    args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, std::min(ms, 1000));
+    args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, ms);
+  }
   return grpc::CreateCustomChannel(address, creds, args);
 }
 

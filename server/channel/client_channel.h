@@ -2,6 +2,7 @@
 // connection and the daemon's channels to its peers (--peers) both open theirs here.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -29,9 +30,12 @@ Status ClientCredentials(const ClientTls& tls, const std::string& flags,
                          std::shared_ptr<grpc::ChannelCredentials>* creds);
 
 // A channel to `address` (host:port) without message size limits (GetFrame replies, scenes
-// with embedded meshes; streams stay in 1 MiB chunks).
+// with embedded meshes; streams stay in 1 MiB chunks). `max_reconnect_backoff` (zero: gRPC's
+// default, up to 120 s) bounds the wait between reconnection attempts to a daemon that went
+// away.
 std::shared_ptr<grpc::Channel> OpenClientChannel(const std::string& address,
-                                                 const std::shared_ptr<grpc::ChannelCredentials>& creds);
+                                                 const std::shared_ptr<grpc::ChannelCredentials>& creds,
+                                                 std::chrono::milliseconds max_reconnect_backoff = {});
 
 // Adds x-mpm-session: `session_id` (metadata.h) to a session-scoped call. An id that is not
 // printable ASCII cannot be a metadata value (gRPC would refuse the call): none is added, and

@@ -36,6 +36,13 @@ Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentia
   return Status::Ok();
 }
 
+// ", peers n2=host:port n3=host:port" for the start-up line; empty without peers.
+std::string PeersText(const Peers& peers) {
+  std::string out;
+  for (const PeerAddress& p : peers.addresses()) out += (out.empty() ? ", peers " : " ") + p.node + "=" + p.address;
+  return out;
+}
+
 }  // namespace
 
 Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daemon) {
@@ -47,6 +54,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
     if (Status s = TokenAuth::Load(options.auth_tokens, &d->auth_); !s.ok()) return s;
   std::shared_ptr<grpc::ServerCredentials> creds;
   if (Status s = Credentials(options, &creds); !s.ok()) return s;
+  if (Status s = d->peers_.Open(options.peers, d->options_.node_id); !s.ok()) return s;
 
   if (!options.data_dir.empty())
     if (Status s = d->disk_.Open(options.data_dir); !s.ok()) return s;
@@ -55,7 +63,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   limits.max_session_memory = options.service.scene.max_session_memory;  // one flag: both checks
   d->sessions_ = std::make_unique<SessionManager>(limits, d->store_.get(), &d->disk_,
                                                   options.durability, d->options_.node_id);
-  d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get());
+  d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get(), &d->peers_);
   SimulationService* service = d->service_.get();
   d->sessions_->Recover([service](const std::string& request, SceneSetup* setup) {
     return service->Rebuild(request, setup);
@@ -85,7 +93,7 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
                            ", node " + d->options_.node_id +
                            (options.tls_cert.empty() ? ", plaintext" : ", TLS") +
                            (options.tls_client_ca.empty() ? "" : ", client certificates required") +
-                           (d->auth_.enabled() ? ", token auth" : "") + ")");
+                           (d->auth_.enabled() ? ", token auth" : "") + PeersText(d->peers_) + ")");
   *daemon = std::move(d);
   return Status::Ok();
 }

@@ -12,6 +12,7 @@
 
 #include "base/status.h"
 #include "service/auth.h"
+#include "service/peers.h"
 #include "service/simulation_service.h"
 #include "session/frame_store.h"
 #include "session/session_manager.h"
@@ -29,6 +30,7 @@ struct DaemonOptions {
   DurabilityOptions durability;  // checkpoints and retention (with data_dir)
   SessionLimits sessions;
   ServiceOptions service;
+  PeerOptions peers;  // the other daemons whose sessions ListSessions merges (peers.h)
   ShutdownMode on_shutdown = ShutdownMode::kCancel;
   std::chrono::milliseconds shutdown_timeout{10000};  // kFinish: longest wait for sessions
 };
@@ -61,6 +63,7 @@ class Daemon {
   DataDir disk_;
   std::unique_ptr<FrameStore> store_;
   std::unique_ptr<SessionManager> sessions_;
+  Peers peers_;
   std::unique_ptr<SimulationService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

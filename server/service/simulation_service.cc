@@ -16,6 +16,7 @@
 #include "service/grpc_status.h"
 #include "service/proto_convert.h"
 #include "service/request_parse.h"
+#include "service/session_list.h"
 #include "session/cancel_reason.h"
 #include "wire/frame_proto.h"
 
@@ -116,10 +117,11 @@ grpc::Status SimulationService::Handle(const char* method, const std::string* se
 }
 
 SimulationService::SimulationService(const ServiceOptions& options, const TokenAuth* auth,
-                                     SessionManager* sessions)
+                                     SessionManager* sessions, const Peers* peers)
     : options_(options),
       auth_(auth),
       sessions_(sessions),
+      peers_(peers),
       chunk_bytes_(std::clamp<std::size_t>(options.chunk_bytes, 1, std::size_t(1) << 20)) {
   OwnParse("CreateSession", &SimulationService::CreateSession);
   OwnParse("GetSession", &SimulationService::GetSession);
@@ -258,39 +260,19 @@ grpc::Status SimulationService::ListSessions(grpc::ServerContext* context,
                                              const v1::ListSessionsRequest* request,
                                              v1::ListSessionsResponse* response) {
   return Handle("ListSessions", nullptr, *context, [&](const std::string& owner) {
-    if (request->page_size() < 0 || request->page_size() > 1000)
-      return InvalidArgumentError("page_size: must be in [0, 1000] (0 = 50)");
-    const int page_size = request->page_size() == 0 ? 50 : request->page_size();
-    std::vector<SessionState> states;
-    if (Status s = FromProto(request->states(), &states); !s.ok()) return s;
-    std::uint64_t before = UINT64_MAX;  // page token: the sequence of the last session sent
-    if (!request->page_token().empty()) {
-      // Digits only: std::stoull alone also takes " 3" and "-1" (as 2^64 - 1).
-      const std::string& token = request->page_token();
-      const bool digits = token.size() <= 19 &&
-                          std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
-      if (!digits) return InvalidArgumentError("page_token: not a token from a previous ListSessions");
-      before = std::stoull(token);
-    }
-    int sent = 0;
-    for (const SessionInfo& info : sessions_->List(owner)) {
-      if (info.sequence >= before) continue;
-      if (!states.empty() && std::find(states.begin(), states.end(), info.state) == states.end()) continue;
-      bool labels_match = true;
-      for (const auto& [k, v] : request->labels()) {
-        auto it = info.labels.find(k);
-        labels_match = labels_match && it != info.labels.end() && it->second == v;
-      }
-      if (!labels_match) continue;
-      if (sent == page_size) {
-        response->set_next_page_token(std::to_string(before));
-        break;
-      }
-      ToProto(info, response->add_sessions());
-      before = info.sequence;
-      ++sent;
-    }
-    return Status::Ok();
+    ListQuery query;
+    if (Status s = ListQuery::Parse(*request, &query); !s.ok()) return s;
+    const auto local = context->client_metadata().find(kLocalMetadata);
+    const bool local_only = local != context->client_metadata().end() && local->second == "1";
+    if (!peers_ || peers_->empty() || local_only) return LocalPage(query, sessions_->List(owner), response);
+    // The caller's sessions on every node: ours and the peers' (asked meanwhile), merged.
+    std::vector<v1::Session> all;
+    for (const SessionInfo& info : sessions_->List(owner))
+      if (query.Matches(info)) ToProto(info, &all.emplace_back());
+    PeerListing peers = peers_->List(*context, *request);
+    std::move(peers.sessions.begin(), peers.sessions.end(), std::back_inserter(all));
+    for (const std::string& node : peers.unreachable_nodes) response->add_unreachable_nodes(node);
+    return MergedPage(query, std::move(all), response);
   });
 }
 

@@ -18,6 +18,7 @@
 #include "scene/scene_builder.h"
 #include "scene/scene_limits.h"
 #include "service/auth.h"
+#include "service/peers.h"
 #include "session/session_manager.h"
 
 namespace mpm {
@@ -38,7 +39,9 @@ struct ServiceOptions {
 
 class SimulationService final : public v1::Simulation::Service {
  public:
-  SimulationService(const ServiceOptions& options, const TokenAuth* auth, SessionManager* sessions);
+  // `peers` (may be null): the daemon's peers, whose sessions ListSessions merges with its own.
+  SimulationService(const ServiceOptions& options, const TokenAuth* auth, SessionManager* sessions,
+                    const Peers* peers = nullptr);
 
   // Every method receives its request as bytes and parses it itself (service/request_parse.h):
   // for gRPC its generated handlers are "generic" ones, replaced under the same names. A
@@ -102,6 +105,7 @@ class SimulationService final : public v1::Simulation::Service {
   const ServiceOptions options_;
   const TokenAuth* const auth_;
   SessionManager* const sessions_;
+  const Peers* const peers_;
   const std::size_t chunk_bytes_;  // options.chunk_bytes in [1, 1 MiB] (the protocol's limit)
   std::atomic<bool> draining_{false};
   std::atomic<int> active_calls_{0};

@@ -2,7 +2,8 @@
 # ctest names start with the binary's (PREFIXED).
 find_package(ZLIB REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
-foreach(name lifecycle building streaming flow errors security daemon bad_values request_parse nodes)
+foreach(name lifecycle building streaming flow errors security daemon bad_values request_parse nodes
+             peers session_list)
   mpm_add_test(service_${name}_test ${name}_test.cc PREFIXED ENGINE_THREADS mpm_service mpm_grpc ZLIB::ZLIB)
 endforeach()
 # The daemon test runs the real mpmd binary and talks to reflection (libgrpc++_reflection).

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "daemon_fixture.h"
+#include "support/test_certificates.h"
 
 namespace mpm {
 namespace {
@@ -23,79 +24,9 @@ using namespace std::chrono_literals;
 using test::Client;
 using test::MakeScene;
 using test::SceneSpec;
+using test::Certificates;
+using test::Tls;
 namespace fs = std::filesystem;
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Certificates made once for all tests of this binary.
-class Certificates {
- public:
-  static const Certificates& Get() {
-    static const Certificates* certs = new Certificates();
-    return *certs;
-  }
-  bool ok() const { return ok_; }
-  std::string File(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Pem(const std::string& name) const { return Read(dir_ / name); }
-
- private:
-  Certificates() {
-    dir_ = fs::temp_directory_path() / ("mpm_security_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-    static fs::path remove_at_exit = dir_;
-    std::atexit([] { fs::remove_all(remove_at_exit); });
-    std::ofstream(dir_ / "openssl.cnf")
-        << "[req]\ndistinguished_name = dn\nprompt = no\n[dn]\nCN = mpm test\n"
-           "[ca]\nbasicConstraints = critical,CA:TRUE\nkeyUsage = critical,keyCertSign,cRLSign\n"
-           "subjectKeyIdentifier = hash\n"
-           "[server]\nbasicConstraints = CA:FALSE\nkeyUsage = digitalSignature,keyEncipherment\n"
-           "extendedKeyUsage = serverAuth\nsubjectAltName = IP:127.0.0.1,DNS:localhost\n"
-           "[client]\nbasicConstraints = CA:FALSE\nkeyUsage = digitalSignature,keyEncipherment\n"
-           "extendedKeyUsage = clientAuth\n";
-    const std::string key = " -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
-    const std::string cd = "cd '" + dir_.string() + "' && ";
-    const auto ca = [&](const std::string& name) {
-      return "openssl req -x509 -config openssl.cnf -extensions ca" + key + " -keyout " + name +
-             ".key -out " + name + ".pem -days 2 -subj '/CN=" + name + "'";
-    };
-    const auto leaf = [&](const std::string& name, const std::string& issuer, const std::string& ext,
-                          const std::string& cn, int serial) {
-      return "openssl req -new -config openssl.cnf" + key + " -keyout " + name + ".key -out " + name +
-             ".csr -subj '/CN=" + cn + "' && openssl x509 -req -in " + name + ".csr -CA " + issuer +
-             ".pem -CAkey " + issuer + ".key -set_serial " + std::to_string(serial) + " -out " + name +
-             ".pem -days 2 -extfile openssl.cnf -extensions " + ext;
-    };
-    const std::string script = cd + "{ " + ca("ca") + " && " + ca("other_ca") + " && " +
-                               leaf("server", "ca", "server", "localhost", 2) + " && " +
-                               leaf("client", "ca", "client", "client", 3) + " && " +
-                               leaf("stranger", "other_ca", "client", "stranger", 4) +
-                               "; } >openssl.log 2>&1";
-    ok_ = std::system(script.c_str()) == 0;
-    if (!ok_) std::fprintf(stderr, "openssl failed:\n%s\n", Read(dir_ / "openssl.log").c_str());
-  }
-  fs::path dir_;
-  bool ok_ = false;
-};
-
-#define REQUIRE_CERTS()                                                     \
-  const Certificates& certs = Certificates::Get();                          \
-  if (!certs.ok()) GTEST_SKIP() << "openssl could not make certificates"
-
-std::shared_ptr<grpc::ChannelCredentials> Tls(const Certificates& c, const std::string& root = "ca",
-                                              const std::string& identity = "") {
-  grpc::SslCredentialsOptions o;
-  o.pem_root_certs = c.Pem(root + ".pem");
-  if (!identity.empty()) {
-    o.pem_private_key = c.Pem(identity + ".key");
-    o.pem_cert_chain = c.Pem(identity + ".pem");
-  }
-  return grpc::SslCredentials(o);
-}
 
 // One cheap call with a short deadline.
 grpc::Status Probe(Client& client) {

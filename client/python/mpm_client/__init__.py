@@ -13,7 +13,7 @@ The generated stubs are found through $MPM_CLIENT_STUBS or beside the package (_
 from .errors import (MpmError, Cancelled, Unknown, InvalidArgument, DeadlineExceeded, NotFound,
                      AlreadyExists, PermissionDenied, ResourceExhausted, FailedPrecondition, Aborted,
                      OutOfRange, Unimplemented, Internal, Unavailable, DataLoss, Unauthenticated)
-from .client import Client, Session, SessionState, Progress, ObjectInfo, Event
+from .client import Client, Session, SessionList, SessionState, Progress, ObjectInfo, Event
 from .frames import Frame
 from .mesh import Mesh
 from .scene import check_enums, load_scene, resolve_mesh_path
@@ -23,7 +23,8 @@ from ._stubs import scene_pb2, simulation_pb2
 from ._version import __version__
 
 __all__ = [
-    "Client", "Session", "SessionState", "Progress", "ObjectInfo", "Event", "Frame", "Mesh",
+    "Client", "Session", "SessionList", "SessionState", "Progress", "ObjectInfo", "Event",
+    "Frame", "Mesh",
     "check_enums", "load_scene", "resolve_mesh_path", "write_ply", "read_ply", "encode_ply",
     "write_obj", "read_obj", "encode_obj", "frame_file_name", "particles_file_name", "scene_pb2",
     "simulation_pb2", "MpmError", "Cancelled", "Unknown", "InvalidArgument", "DeadlineExceeded",

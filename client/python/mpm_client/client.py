@@ -147,6 +147,15 @@ def _encoding(e):
         raise errors.InvalidArgument("position_encoding: %r is not FLOAT32 or UINT16" % (e,)) from None
 
 
+class SessionList(list):
+    """Client.sessions()'s answer: a list of Session, plus unreachable_nodes (node ids whose
+    daemons did not answer the one asked; empty unless it has peers)."""
+
+    def __init__(self, sessions=()):
+        super().__init__(sessions)
+        self.unreachable_nodes = []
+
+
 class Client:
     """A connection to mpmd.
 
@@ -228,14 +237,20 @@ class Client:
                                         session_id=session_id))
 
     def sessions(self, states=None, labels=None):
-        """This client's sessions, newest first; states: names ("RUNNING") to filter on."""
+        """This client's sessions, newest first; states: names ("RUNNING") to filter on.
+
+        Returns a SessionList (a list of Session). Through a daemon with peers (mpmd --peers)
+        it holds the client's sessions on every node, and its unreachable_nodes names the
+        nodes that did not answer (their sessions are missing)."""
         request = _pb.ListSessionsRequest(
             states=[_pb.SessionState.Value(str(s)) for s in (states or [])], labels=labels or {},
             page_size=1000)
-        out = []
+        out = SessionList()
         while True:
             response = self._call("ListSessions", request)
             out += [Session(self, s) for s in response.sessions]
+            out.unreachable_nodes += [n for n in response.unreachable_nodes
+                                      if n not in out.unreachable_nodes]
             if not response.next_page_token:
                 return out
             request.page_token = response.next_page_token
