@@ -54,10 +54,12 @@ std::shared_ptr<grpc::Channel> OpenClientChannel(const std::string& address,
   return grpc::CreateCustomChannel(address, creds, args);
 }
 
+bool FitsMetadata(const std::string& value) {
+  return std::all_of(value.begin(), value.end(), [](char c) { return c >= 0x20 && c <= 0x7e; });
+}
+
 void AddSessionMetadata(grpc::ClientContext* context, const std::string& session_id) {
-  const bool printable = std::all_of(session_id.begin(), session_id.end(),
-                                     [](char c) { return c >= 0x20 && c <= 0x7e; });
-  if (printable) context->AddMetadata(kSessionMetadata, session_id);
+  if (FitsMetadata(session_id)) context->AddMetadata(kSessionMetadata, session_id);
 }
 
 }  // namespace mpm

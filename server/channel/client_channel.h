@@ -37,9 +37,12 @@ std::shared_ptr<grpc::Channel> OpenClientChannel(const std::string& address,
                                                  const std::shared_ptr<grpc::ChannelCredentials>& creds,
                                                  std::chrono::milliseconds max_reconnect_backoff = {});
 
-// Adds x-mpm-session: `session_id` (metadata.h) to a session-scoped call. An id that is not
-// printable ASCII cannot be a metadata value (gRPC would refuse the call): none is added, and
-// the daemon answers NOT_FOUND for it as for any unknown id.
+// Whether `value` can be the value of a (text) metadata entry: printable ASCII only.
+bool FitsMetadata(const std::string& value);
+
+// Adds x-mpm-session: `session_id` (metadata.h) to a session-scoped call. An id that does not
+// fit metadata (gRPC would refuse the call) gets none, and the daemon, which requires none for
+// it, answers NOT_FOUND as for any unknown id.
 void AddSessionMetadata(grpc::ClientContext* context, const std::string& session_id);
 
 }  // namespace mpm

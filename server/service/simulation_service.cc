@@ -10,6 +10,7 @@
 #include "base/checksum.h"
 #include "base/log.h"
 #include "base/message_text.h"
+#include "channel/client_channel.h"
 #include "channel/metadata.h"
 #include "scene/mesh_resolver.h"
 #include "scene/scene_builder.h"
@@ -44,10 +45,10 @@ void NameObjects(const SessionInfo& info, const FrameContentSpec& spec, const Fr
 
 // x-mpm-session of a session-scoped call for session `id` (channel/metadata.h): when present,
 // every value must be `id` (a balancer routed the call by it); `required`
-// (--require-session-metadata): it must be present.
+// (--require-session-metadata): it must be present, unless `id` cannot be a metadata value.
 Status CheckSessionMetadata(const grpc::ServerContext& context, const std::string& id, bool required) {
   const auto [begin, end] = context.client_metadata().equal_range(kSessionMetadata);
-  if (begin == end && required)
+  if (begin == end && required && FitsMetadata(id))
     return InvalidArgumentError(std::string("missing \"") + kSessionMetadata +
                                 ": <session id>\" metadata: this daemon (--require-session-metadata) "
                                 "needs every session-scoped call to name its session there");

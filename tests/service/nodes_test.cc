@@ -142,6 +142,8 @@ TEST(NodesTest, RequiredSessionMetadata) {
     EXPECT_CODE(st, INVALID_ARGUMENT,
                 "missing \"x-mpm-session: <session id>\" metadata: this daemon (--require-session-metadata)");
   EXPECT_TRUE(GetWithMetadata(client, id, {id}).ok());
+  // An id no metadata value can carry (not printable ASCII) needs none: it is just unknown.
+  EXPECT_CODE(GetWithMetadata(client, "s-\xc3\xa9", {}), NOT_FOUND, "not found");
 }
 
 }  // namespace
