@@ -27,10 +27,10 @@ test_release() {
 # the slowest machines.
 sanitize_targets=(mpmd
   session_frame_store_test session_session_manager_test session_data_dir_test
-  session_scene_recipe_test session_progress_rate_test
+  session_scene_recipe_test session_progress_rate_test session_session_id_test
   service_lifecycle_test service_building_test service_streaming_test service_flow_test
   service_errors_test service_security_test service_daemon_test service_bad_values_test
-  service_request_parse_test)
+  service_request_parse_test service_nodes_test service_peers_test service_session_list_test)
 sanitize_select='^(session_|service_)'
 
 # Configures, builds and tests one sanitizer tree: sanitize_tree DIR MPM_SANITIZE CMAKE-ARGS...

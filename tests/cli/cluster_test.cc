@@ -136,6 +136,10 @@ TEST_F(ClusterTest, EveryNodeListsAllSessionsAndADeadNodeIsNamedUntilItComesBack
     EXPECT_EQ(err, "");
     EXPECT_EQ(List(node, kBob), std::vector<std::string>{bobs}) << Node(node);
   }
+  // Another client's session, on its own node: NOT_FOUND as ever.
+  const CommandResult other = RunCommand(Ctl(1, "status " + alices[1][0], kBob));
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_THAT(other.err, HasSubstr("NOT_FOUND: session \"" + alices[1][0] + "\" not found"));
 
   // A session running on n3 while n2 dies.
   const std::string running = Submit(3, (dir_ / "long.json").string());

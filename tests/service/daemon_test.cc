@@ -413,6 +413,7 @@ TEST(MpmdTest, BadFlagsAndFilesExitNonZeroWithOneLine) {
       {{"--no-such-flag"}, "--no-such-flag"},
       {{"--node-id", "Node_1"}, "--node-id: \"Node_1\" is not a node id"},
       {{"--node-id", std::string(33, 'n')}, "--node-id"},
+      {{"--peers", "n2=127.0.0.1:1,n3"}, "--peers: \"n3\" is not node=host:port"},
       {{"--listen", test::Address(daemon->port())}, "--listen: cannot listen"},
   };
   for (const auto& [args, text] : cases) {

@@ -83,8 +83,9 @@ std::vector<std::string> ListAll(Client& client, v1::ListSessionsRequest request
   return ids;
 }
 
-// Daemons n2 and n3 (no peers), then n1 with both as peers (and itself, skipped) plus the
-// extra peers given.
+// Daemons n2 and n3 (no peers), then n1 with both as peers plus the extra peers given. n1's
+// --peers names n1 itself too, at an address where nobody listens: it is skipped (every node
+// of a cluster takes the same list), or every list would name n1 unreachable.
 class PeersTest : public ::testing::Test {
  protected:
   void Start(DaemonOptions base = test::TestOptions(), const std::string& extra_peers = "") {
@@ -119,7 +120,7 @@ TEST_F(PeersTest, ListOnADaemonWithPeersShowsEveryNodesSessionsNewestFirst) {
 
   std::vector<std::string> unreachable;
   EXPECT_THAT(ListAll(n1, {}, &unreachable), ElementsAreArray(newest_first));
-  EXPECT_THAT(unreachable, IsEmpty());
+  EXPECT_THAT(unreachable, IsEmpty());  // n1's own entry was not asked
   // Pages of 4 then 2, the second page's token read by the same front.
   v1::ListSessionsRequest paged;
   paged.set_page_size(4);
@@ -179,7 +180,8 @@ TEST_F(PeersTest, WithTokensACallerSeesOnlyItsOwnSessionsOnEveryNode) {
 }
 
 TEST_F(PeersTest, PeersThatAreDownOrHangAreNamedAndTheOthersListed) {
-  // n4: nobody listens. n5: accepts connections but never speaks HTTP/2 (a hung host).
+  // n4: nobody listens. n5: accepts connections but never speaks HTTP/2 (a hung host). n6: a
+  // name that does not resolve (a pod not started yet): the daemon starts all the same.
   const int silent = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
@@ -190,7 +192,8 @@ TEST_F(PeersTest, PeersThatAreDownOrHangAreNamedAndTheOthersListed) {
   getsockname(silent, reinterpret_cast<sockaddr*>(&addr), &len);
   peer_timeout_ = 500ms;
   Start(test::TestOptions(), ",n4=127.0.0.1:" + std::to_string(testing::FreePort()) +
-                                 ",n5=127.0.0.1:" + std::to_string(ntohs(addr.sin_port)));
+                                 ",n5=127.0.0.1:" + std::to_string(ntohs(addr.sin_port)) +
+                                 ",n6=no-such-host.invalid:50051");
   Client n1(port(1)), n2(port(2)), n3(port(3));
   const std::string a = n1.MustCreate(MakeScene(SceneSpec{}), true);
   const std::string b = n2.MustCreate(MakeScene(SceneSpec{}), true);
@@ -199,7 +202,7 @@ TEST_F(PeersTest, PeersThatAreDownOrHangAreNamedAndTheOthersListed) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> unreachable;
     EXPECT_THAT(ListAll(n1, {}, &unreachable), ElementsAre(c, b, a));
-    EXPECT_THAT(unreachable, ElementsAre("n4", "n5"));
+    EXPECT_THAT(unreachable, ElementsAre("n4", "n5", "n6"));
     const auto took = std::chrono::steady_clock::now() - t0;
     if (i == 0) EXPECT_GE(took, 400ms);  // it waited for n5, up to the peer timeout
     EXPECT_LT(took, 5s);                 // and not much more
@@ -208,7 +211,7 @@ TEST_F(PeersTest, PeersThatAreDownOrHangAreNamedAndTheOthersListed) {
   others_[1].reset();
   std::vector<std::string> unreachable;
   EXPECT_THAT(ListAll(n1, {}, &unreachable), ElementsAre(b, a));
-  EXPECT_THAT(unreachable, ElementsAre("n3", "n4", "n5"));
+  EXPECT_THAT(unreachable, ElementsAre("n3", "n4", "n5", "n6"));
   v1::Session s;
   EXPECT_CODE(n1.Get(c, &s), UNAVAILABLE,
               "session " + c + " belongs to node n3, which is not reachable through this front");
