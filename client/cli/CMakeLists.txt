@@ -36,7 +36,7 @@ add_library(mpmctl_lib connection.cc frames_command.cc output.cc run_command.cc
             ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cc)
 target_include_directories(mpmctl_lib PUBLIC ${PROJECT_SOURCE_DIR}/client)
 target_link_libraries(mpmctl_lib PUBLIC mpm_run mpm_wire mpm_wire_proto mpm_export mpm_grpc mpm_scene
-                                 mpm_core CLI11::CLI11 Boost::headers nlohmann_json::nlohmann_json
+                                 mpm_core mpm_channel CLI11::CLI11 Boost::headers nlohmann_json::nlohmann_json
                                  PRIVATE mpm_options)
 add_executable(mpmctl main.cc)
 target_link_libraries(mpmctl PRIVATE mpmctl_lib mpm_options)

@@ -1,7 +1,9 @@
 #include "cli/session_commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <thread>
+#include <vector>
 
 #include "cli/output.h"
 #include "cli/scene_embed.h"
@@ -26,7 +28,7 @@ int Watch(Connection& c, const std::string& id) {
   const GlobalOptions& g = c.options();
   v1::WatchSessionRequest request;
   request.set_session_id(id);
-  auto context = c.Context(/*unary=*/false);
+  auto context = c.SessionContext(id, /*unary=*/false);
   auto reader = c.sim().WatchSession(context.get(), request);
   ProgressDisplay display(!g.json && (g.progress || StdoutIsTerminal()));
   v1::SessionEvent event;
@@ -92,7 +94,7 @@ int Submit(Connection& c, const SubmitOptions& o) {
   if (watch_code != kExitOk) return watch_code;
   v1::GetSessionRequest get;
   get.set_session_id(session.id());
-  if (grpc::Status st = c.sim().GetSession(c.Context().get(), get, &session); !st.ok())
+  if (grpc::Status st = c.sim().GetSession(c.SessionContext(session.id()).get(), get, &session); !st.ok())
     return ReportRpcError("submit", st);
   if (!o.watch && !g.json) std::printf("%s\n", SessionLine(session).c_str());
   return EndCode(session);
@@ -112,14 +114,23 @@ int List(Connection& c, const std::string& state) {
   }
   request.set_page_size(1000);
   std::size_t count = 0;
+  std::vector<std::string> unreachable;  // nodes that did not answer the daemon, in order
   do {
     v1::ListSessionsResponse response;
     if (grpc::Status st = c.sim().ListSessions(c.Context().get(), request, &response); !st.ok())
       return ReportRpcError("list", st);
     for (const v1::Session& s : response.sessions()) Print(g, s, false), ++count;
+    for (const std::string& node : response.unreachable_nodes())
+      if (std::find(unreachable.begin(), unreachable.end(), node) == unreachable.end()) unreachable.push_back(node);
     request.set_page_token(response.next_page_token());
   } while (!request.page_token().empty());
   if (count == 0 && !g.json && !g.quiet) std::printf("no sessions\n");
+  if (!unreachable.empty()) {
+    std::string nodes;
+    for (const std::string& node : unreachable) nodes += (nodes.empty() ? "" : ", ") + node;
+    std::fprintf(stderr, "mpmctl list: not reachable: node%s %s (their sessions are not listed)\n",
+                 unreachable.size() > 1 ? "s" : "", nodes.c_str());
+  }
   return kExitOk;
 }
 
@@ -127,7 +138,7 @@ int ShowStatus(Connection& c, const std::string& id) {
   v1::GetSessionRequest request;
   request.set_session_id(id);
   v1::Session session;
-  if (grpc::Status st = c.sim().GetSession(c.Context().get(), request, &session); !st.ok())
+  if (grpc::Status st = c.sim().GetSession(c.SessionContext(id).get(), request, &session); !st.ok())
     return ReportRpcError("status", st);
   Print(c.options(), session, true);
   return kExitOk;
@@ -138,12 +149,12 @@ int Control(Connection& c, const std::string& verb, const std::string& id) {
   request.set_session_id(id);
   v1::Session session;
   grpc::Status st;
-  if (verb == "pause") st = c.sim().PauseSession(c.Context().get(), request, &session);
-  else if (verb == "resume") st = c.sim().ResumeSession(c.Context().get(), request, &session);
-  else if (verb == "cancel") st = c.sim().CancelSession(c.Context().get(), request, &session);
+  if (verb == "pause") st = c.sim().PauseSession(c.SessionContext(id).get(), request, &session);
+  else if (verb == "resume") st = c.sim().ResumeSession(c.SessionContext(id).get(), request, &session);
+  else if (verb == "cancel") st = c.sim().CancelSession(c.SessionContext(id).get(), request, &session);
   else {
     v1::DeleteSessionResponse response;
-    st = c.sim().DeleteSession(c.Context().get(), request, &response);
+    st = c.sim().DeleteSession(c.SessionContext(id).get(), request, &response);
     if (!st.ok()) return ReportRpcError(verb.c_str(), st);
     if (c.options().json) std::printf("%s\n", ToJson(response).c_str());
     else std::printf("deleted %s\n", id.c_str());

@@ -171,7 +171,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
   bool Refresh(bool send) {
     v1::GetSessionRequest req;
     req.set_session_id(session_);
-    const grpc::Status st = connection_.sim().GetSession(connection_.Context().get(), req, &info_);
+    const grpc::Status st = connection_.sim().GetSession(connection_.SessionContext(session_).get(), req, &info_);
     if (!st.ok()) {
       SendError("session", st);
       if (st.error_code() == grpc::StatusCode::NOT_FOUND) session_.clear();
@@ -188,7 +188,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
     req.set_session_id(session_);
     v1::Session out;
     grpc::Status st;
-    auto ctx = connection_.Context();
+    auto ctx = connection_.SessionContext(session_);
     if (action == "pause") st = connection_.sim().PauseSession(ctx.get(), req, &out);
     else if (action == "resume") st = connection_.sim().ResumeSession(ctx.get(), req, &out);
     else if (action == "cancel") st = connection_.sim().CancelSession(ctx.get(), req, &out);
@@ -236,7 +236,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
     c->set_meshes(meshes_ && info_.meshing());
     c->set_colliders(true);
     c->set_position_encoding(info_.particle_count() > kQuantizeAbove ? v1::UINT16 : v1::FLOAT32);
-    auto ctx = connection_.Context(false);
+    auto ctx = connection_.SessionContext(session_, false);
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (closed_) return grpc::Status::CANCELLED;

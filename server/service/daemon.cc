@@ -1,8 +1,6 @@
 #include "service/daemon.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -11,18 +9,11 @@
 #include <grpcpp/server_builder.h>
 
 #include "base/log.h"
+#include "channel/client_channel.h"
+#include "session/session_id.h"
 
 namespace mpm {
 namespace {
-
-Status ReadFile(const std::string& path, const char* flag, std::string* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InvalidArgumentError(std::string(flag) + ": cannot read " + path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  *out = s.str();
-  return Status::Ok();
-}
 
 Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentials>* creds) {
   if (o.tls_cert.empty() != o.tls_key.empty())
@@ -34,15 +25,22 @@ Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentia
   }
   grpc::SslServerCredentialsOptions ssl;
   grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
-  if (Status s = ReadFile(o.tls_key, "--tls-key", &pair.private_key); !s.ok()) return s;
-  if (Status s = ReadFile(o.tls_cert, "--tls-cert", &pair.cert_chain); !s.ok()) return s;
+  if (Status s = ReadPemFile(o.tls_key, "--tls-key", &pair.private_key); !s.ok()) return s;
+  if (Status s = ReadPemFile(o.tls_cert, "--tls-cert", &pair.cert_chain); !s.ok()) return s;
   ssl.pem_key_cert_pairs.push_back(pair);
   if (!o.tls_client_ca.empty()) {
-    if (Status s = ReadFile(o.tls_client_ca, "--tls-client-ca", &ssl.pem_root_certs); !s.ok()) return s;
+    if (Status s = ReadPemFile(o.tls_client_ca, "--tls-client-ca", &ssl.pem_root_certs); !s.ok()) return s;
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   *creds = grpc::SslServerCredentials(ssl);
   return Status::Ok();
+}
+
+// ", peers n2=host:port n3=host:port" for the start-up line; empty without peers.
+std::string PeersText(const Peers& peers) {
+  std::string out;
+  for (const PeerAddress& p : peers.addresses()) out += (out.empty() ? ", peers " : " ") + p.node + "=" + p.address;
+  return out;
 }
 
 }  // namespace
@@ -50,10 +48,13 @@ Status Credentials(const DaemonOptions& o, std::shared_ptr<grpc::ServerCredentia
 Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daemon) {
   std::unique_ptr<Daemon> d(new Daemon());
   d->options_ = options;
+  if (d->options_.node_id.empty()) d->options_.node_id = DefaultNodeId();
+  if (Status s = CheckNodeId(d->options_.node_id); !s.ok()) return s;
   if (!options.auth_tokens.empty())
     if (Status s = TokenAuth::Load(options.auth_tokens, &d->auth_); !s.ok()) return s;
   std::shared_ptr<grpc::ServerCredentials> creds;
   if (Status s = Credentials(options, &creds); !s.ok()) return s;
+  if (Status s = d->peers_.Open(options.peers, d->options_.node_id); !s.ok()) return s;
 
   if (!options.data_dir.empty())
     if (Status s = d->disk_.Open(options.data_dir); !s.ok()) return s;
@@ -61,8 +62,8 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   SessionLimits limits = options.sessions;
   limits.max_session_memory = options.service.scene.max_session_memory;  // one flag: both checks
   d->sessions_ = std::make_unique<SessionManager>(limits, d->store_.get(), &d->disk_,
-                                                  options.durability);
-  d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get());
+                                                  options.durability, d->options_.node_id);
+  d->service_ = std::make_unique<SimulationService>(options.service, &d->auth_, d->sessions_.get(), &d->peers_);
   SimulationService* service = d->service_.get();
   d->sessions_->Recover([service](const std::string& request, SceneSetup* setup) {
     return service->Rebuild(request, setup);
@@ -89,9 +90,10 @@ Status Daemon::Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daem
   d->server_->GetHealthCheckService()->SetServingStatus(true);
   d->server_->GetHealthCheckService()->SetServingStatus(v1::Simulation::service_full_name(), true);
   Log(LogLevel::kInfo, "mpmd listening on " + options.listen + " (port " + std::to_string(d->port_) +
+                           ", node " + d->options_.node_id +
                            (options.tls_cert.empty() ? ", plaintext" : ", TLS") +
                            (options.tls_client_ca.empty() ? "" : ", client certificates required") +
-                           (d->auth_.enabled() ? ", token auth" : "") + ")");
+                           (d->auth_.enabled() ? ", token auth" : "") + PeersText(d->peers_) + ")");
   *daemon = std::move(d);
   return Status::Ok();
 }

@@ -12,6 +12,7 @@
 
 #include "base/status.h"
 #include "service/auth.h"
+#include "service/peers.h"
 #include "service/simulation_service.h"
 #include "session/frame_store.h"
 #include "session/session_manager.h"
@@ -20,6 +21,7 @@ namespace mpm {
 
 struct DaemonOptions {
   std::string listen = "127.0.0.1:50051";  // host:port; port 0 picks a free one
+  std::string node_id;                     // carried by session ids (session_id.h); empty: DefaultNodeId()
   std::string tls_cert, tls_key;           // PEM files; both or neither
   std::string tls_client_ca;               // PEM; set: clients must present a certificate it signed
   std::string auth_tokens;                 // file of "token client-name" lines; empty: no auth
@@ -28,14 +30,15 @@ struct DaemonOptions {
   DurabilityOptions durability;  // checkpoints and retention (with data_dir)
   SessionLimits sessions;
   ServiceOptions service;
+  PeerOptions peers;  // the other daemons whose sessions ListSessions merges (peers.h)
   ShutdownMode on_shutdown = ShutdownMode::kCancel;
   std::chrono::milliseconds shutdown_timeout{10000};  // kFinish: longest wait for sessions
 };
 
 class Daemon {
  public:
-  // Builds and starts the server. INVALID_ARGUMENT for bad TLS/token files, UNAVAILABLE when
-  // the address cannot be bound.
+  // Builds and starts the server. INVALID_ARGUMENT for a bad node id or bad TLS/token files,
+  // UNAVAILABLE when the address cannot be bound.
   static Status Start(const DaemonOptions& options, std::unique_ptr<Daemon>* daemon);
   ~Daemon();
 
@@ -60,6 +63,7 @@ class Daemon {
   DataDir disk_;
   std::unique_ptr<FrameStore> store_;
   std::unique_ptr<SessionManager> sessions_;
+  Peers peers_;
   std::unique_ptr<SimulationService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -10,11 +10,14 @@
 #include "base/checksum.h"
 #include "base/log.h"
 #include "base/message_text.h"
+#include "channel/client_channel.h"
+#include "channel/metadata.h"
 #include "scene/mesh_resolver.h"
 #include "scene/scene_builder.h"
 #include "service/grpc_status.h"
 #include "service/proto_convert.h"
 #include "service/request_parse.h"
+#include "service/session_list.h"
 #include "session/cancel_reason.h"
 #include "wire/frame_proto.h"
 
@@ -40,32 +43,22 @@ void NameObjects(const SessionInfo& info, const FrameContentSpec& spec, const Fr
   header->collider_names.resize(std::min(header->collider_names.size(), frame.collider_meshes.size()));
 }
 
-// Runs `body` as the handler of `method`: authenticates, converts exceptions to INTERNAL,
-// logs failures with the session id, maps the Status.
-grpc::Status Handle(const char* method, const std::string& session_id, const TokenAuth& auth,
-                    const grpc::ServerContext& context, std::atomic<int>* active_calls,
-                    const std::function<Status(const std::string& owner)>& body) {
-  struct Count {
-    std::atomic<int>* n;
-    ~Count() { --*n; }
-  } count{active_calls};
-  ++*active_calls;
-  Status status;
-  std::string owner;
-  try {
-    status = auth.Authenticate(context, &owner);
-    if (status.ok()) status = body(owner);
-  } catch (const std::exception& e) {
-    status = InternalError(std::string("unexpected error: ") + e.what());
-  } catch (...) {
-    status = InternalError("unexpected error");
+// x-mpm-session of a session-scoped call for session `id` (channel/metadata.h): when present,
+// every value must be `id` (a balancer routed the call by it); `required`
+// (--require-session-metadata): it must be present, unless `id` cannot be a metadata value.
+Status CheckSessionMetadata(const grpc::ServerContext& context, const std::string& id, bool required) {
+  const auto [begin, end] = context.client_metadata().equal_range(kSessionMetadata);
+  if (begin == end && required && FitsMetadata(id))
+    return InvalidArgumentError(std::string("missing \"") + kSessionMetadata +
+                                ": <session id>\" metadata: this daemon (--require-session-metadata) "
+                                "needs every session-scoped call to name its session there");
+  for (auto it = begin; it != end; ++it) {
+    const std::string_view value(it->second.data(), it->second.size());
+    if (value != id)
+      return InvalidArgumentError(std::string(kSessionMetadata) + " metadata \"" + CapEcho(value) +
+                                  "\" is not the request's session_id \"" + CapEcho(id) + "\"");
   }
-  if (!status.ok()) {
-    const LogLevel level = status.code() == StatusCode::kInternal ? LogLevel::kError : LogLevel::kWarning;
-    Log(level, std::string(method) + (session_id.empty() ? "" : " session " + session_id) +
-                   (owner.empty() ? "" : " client " + owner) + " failed: " + status.ToString());
-  }
-  return ToGrpcStatus(status);
+  return Status::Ok();
 }
 
 Status CheckLabels(const google::protobuf::Map<std::string, std::string>& labels, const char* field) {
@@ -96,11 +89,40 @@ struct RawRequestHandler<grpc::ServerWriter<Response>> {
 
 }  // namespace
 
+grpc::Status SimulationService::Handle(const char* method, const std::string* session_id,
+                                       const grpc::ServerContext& context,
+                                       const std::function<Status(const std::string& owner)>& body) {
+  struct Count {
+    std::atomic<int>* n;
+    ~Count() { --*n; }
+  } count{&active_calls_};
+  ++active_calls_;
+  Status status;
+  std::string owner;
+  try {
+    status = auth_->Authenticate(context, &owner);
+    if (status.ok() && session_id)
+      status = CheckSessionMetadata(context, *session_id, options_.require_session_metadata);
+    if (status.ok()) status = body(owner);
+  } catch (const std::exception& e) {
+    status = InternalError(std::string("unexpected error: ") + e.what());
+  } catch (...) {
+    status = InternalError("unexpected error");
+  }
+  if (!status.ok()) {
+    const LogLevel level = status.code() == StatusCode::kInternal ? LogLevel::kError : LogLevel::kWarning;
+    Log(level, std::string(method) + (session_id && !session_id->empty() ? " session " + *session_id : "") +
+                   (owner.empty() ? "" : " client " + owner) + " failed: " + status.ToString());
+  }
+  return ToGrpcStatus(status);
+}
+
 SimulationService::SimulationService(const ServiceOptions& options, const TokenAuth* auth,
-                                     SessionManager* sessions)
+                                     SessionManager* sessions, const Peers* peers)
     : options_(options),
       auth_(auth),
       sessions_(sessions),
+      peers_(peers),
       chunk_bytes_(std::clamp<std::size_t>(options.chunk_bytes, 1, std::size_t(1) << 20)) {
   OwnParse("CreateSession", &SimulationService::CreateSession);
   OwnParse("GetSession", &SimulationService::GetSession);
@@ -136,8 +158,7 @@ void SimulationService::OwnParse(const char* rpc, grpc::Status (SimulationServic
                                    const grpc::ByteBuffer* bytes, Out* out) {
     Request request;
     if (Status parsed = ParseRequest(*bytes, &request); !parsed.ok())
-      return Handle(rpc, "", *self->auth_, *context, &self->active_calls_,
-                    [&](const std::string&) { return parsed; });
+      return self->Handle(rpc, nullptr, *context, [&](const std::string&) { return parsed; });
     return (self->*handler)(context, &request, out);
   };
   AddMethod(new grpc::internal::RpcServiceMethod(path, RawRequestHandler<Out>::kRpcType,
@@ -221,14 +242,14 @@ Status SimulationService::Create(const std::string& owner, const v1::CreateSessi
 grpc::Status SimulationService::CreateSession(grpc::ServerContext* context,
                                               const v1::CreateSessionRequest* request,
                                               v1::Session* response) {
-  return Handle("CreateSession", "", *auth_, *context, &active_calls_,
+  return Handle("CreateSession", nullptr, *context,
                 [&](const std::string& owner) { return Create(owner, *request, response); });
 }
 
 grpc::Status SimulationService::GetSession(grpc::ServerContext* context,
                                            const v1::GetSessionRequest* request,
                                            v1::Session* response) {
-  return Handle("GetSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("GetSession", &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     Status s = sessions_->Get(owner, request->session_id(), &info);
     if (s.ok()) ToProto(info, response);
@@ -239,47 +260,27 @@ grpc::Status SimulationService::GetSession(grpc::ServerContext* context,
 grpc::Status SimulationService::ListSessions(grpc::ServerContext* context,
                                              const v1::ListSessionsRequest* request,
                                              v1::ListSessionsResponse* response) {
-  return Handle("ListSessions", "", *auth_, *context, &active_calls_, [&](const std::string& owner) {
-    if (request->page_size() < 0 || request->page_size() > 1000)
-      return InvalidArgumentError("page_size: must be in [0, 1000] (0 = 50)");
-    const int page_size = request->page_size() == 0 ? 50 : request->page_size();
-    std::vector<SessionState> states;
-    if (Status s = FromProto(request->states(), &states); !s.ok()) return s;
-    std::uint64_t before = UINT64_MAX;  // page token: the sequence of the last session sent
-    if (!request->page_token().empty()) {
-      // Digits only: std::stoull alone also takes " 3" and "-1" (as 2^64 - 1).
-      const std::string& token = request->page_token();
-      const bool digits = token.size() <= 19 &&
-                          std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
-      if (!digits) return InvalidArgumentError("page_token: not a token from a previous ListSessions");
-      before = std::stoull(token);
-    }
-    int sent = 0;
-    for (const SessionInfo& info : sessions_->List(owner)) {
-      if (info.sequence >= before) continue;
-      if (!states.empty() && std::find(states.begin(), states.end(), info.state) == states.end()) continue;
-      bool labels_match = true;
-      for (const auto& [k, v] : request->labels()) {
-        auto it = info.labels.find(k);
-        labels_match = labels_match && it != info.labels.end() && it->second == v;
-      }
-      if (!labels_match) continue;
-      if (sent == page_size) {
-        response->set_next_page_token(std::to_string(before));
-        break;
-      }
-      ToProto(info, response->add_sessions());
-      before = info.sequence;
-      ++sent;
-    }
-    return Status::Ok();
+  return Handle("ListSessions", nullptr, *context, [&](const std::string& owner) {
+    ListQuery query;
+    if (Status s = ListQuery::Parse(*request, &query); !s.ok()) return s;
+    const auto local = context->client_metadata().find(kLocalMetadata);
+    const bool local_only = local != context->client_metadata().end() && local->second == "1";
+    if (!peers_ || peers_->empty() || local_only) return LocalPage(query, sessions_->List(owner), response);
+    // The caller's sessions on every node: ours and the peers' (asked meanwhile), merged.
+    std::vector<v1::Session> all;
+    for (const SessionInfo& info : sessions_->List(owner))
+      if (query.Matches(info)) ToProto(info, &all.emplace_back());
+    PeerListing peers = peers_->List(*context, *request);
+    std::move(peers.sessions.begin(), peers.sessions.end(), std::back_inserter(all));
+    for (const std::string& node : peers.unreachable_nodes) response->add_unreachable_nodes(node);
+    return MergedPage(query, std::move(all), response);
   });
 }
 
 grpc::Status SimulationService::Act(const char* rpc, SessionAction action,
                                     grpc::ServerContext* context, const v1::SessionRequest* request,
                                     v1::Session* response) {
-  return Handle(rpc, request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle(rpc, &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     Status s = (sessions_->*action)(owner, request->session_id(), &info);
     if (s.ok()) ToProto(info, response);
@@ -305,7 +306,7 @@ grpc::Status SimulationService::CancelSession(grpc::ServerContext* context,
 grpc::Status SimulationService::DeleteSession(grpc::ServerContext* context,
                                               const v1::SessionRequest* request,
                                               v1::DeleteSessionResponse* response) {
-  return Handle("DeleteSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("DeleteSession", &request->session_id(), *context, [&](const std::string& owner) {
     Status s = sessions_->Delete(owner, request->session_id());
     if (s.ok()) response->set_session_id(request->session_id());
     return s;
@@ -350,7 +351,7 @@ Status SimulationService::Watch(grpc::ServerContext* context, const std::string&
 grpc::Status SimulationService::WatchSession(grpc::ServerContext* context,
                                              const v1::WatchSessionRequest* request,
                                              grpc::ServerWriter<v1::SessionEvent>* writer) {
-  return Handle("WatchSession", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("WatchSession", &request->session_id(), *context, [&](const std::string& owner) {
     return Watch(context, owner, request->session_id(), writer);
   });
 }
@@ -424,14 +425,14 @@ Status SimulationService::Stream(grpc::ServerContext* context, const std::string
 grpc::Status SimulationService::StreamFrames(grpc::ServerContext* context,
                                              const v1::StreamFramesRequest* request,
                                              grpc::ServerWriter<v1::FrameChunk>* writer) {
-  return Handle("StreamFrames", request->session_id(), *auth_, *context, &active_calls_,
+  return Handle("StreamFrames", &request->session_id(), *context,
                 [&](const std::string& owner) { return Stream(context, owner, *request, writer); });
 }
 
 grpc::Status SimulationService::GetFrame(grpc::ServerContext* context,
                                          const v1::GetFrameRequest* request,
                                          v1::GetFrameResponse* response) {
-  return Handle("GetFrame", request->session_id(), *auth_, *context, &active_calls_, [&](const std::string& owner) {
+  return Handle("GetFrame", &request->session_id(), *context, [&](const std::string& owner) {
     SessionInfo info;
     if (Status s = sessions_->Get(owner, request->session_id(), &info); !s.ok()) return s;
     FrameContentSpec spec;

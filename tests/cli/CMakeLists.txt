@@ -13,3 +13,7 @@ target_link_libraries(view_test PRIVATE Boost::headers nlohmann_json::nlohmann_j
 target_compile_definitions(view_test PRIVATE MPMD_PATH="$<TARGET_FILE:mpmd>" MPMCTL_PATH="$<TARGET_FILE:mpmctl>")
 add_dependencies(view_test mpmd mpmctl)
 mpm_add_test(view_protocol_test view_protocol_test.cc mpmctl_lib)
+# Three mpmd of one service (--node-id, --peers, a data dir each) driven by mpmctl.
+mpm_add_test(cluster_test cluster_test.cc ENGINE_THREADS)
+target_compile_definitions(cluster_test PRIVATE MPMD_PATH="$<TARGET_FILE:mpmd>" MPMCTL_PATH="$<TARGET_FILE:mpmctl>")
+add_dependencies(cluster_test mpmd mpmctl)

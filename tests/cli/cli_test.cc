@@ -58,9 +58,11 @@ class CliTest : public ::testing::Test {
     std::ofstream(*dir_ / "tokens") << "# test tokens\nalice-token-0123456789 alice\nbob-token-0123456789abc bob\n";
     port_ = testing::FreePort();
     // --admission-wait-ms: a refused scene is submit's error even on a loaded machine.
+    // --require-session-metadata: every session-scoped call of mpmctl must name its session in
+    // x-mpm-session (for a balancer), or the daemon refuses it.
     daemon_ = new Process({kMpmd, "--listen", "127.0.0.1:" + std::to_string(port_), "--auth-tokens",
                            (*dir_ / "tokens").string(), "--admission-wait-ms", "20000",
-                           "--log-level", "warning"},
+                           "--require-session-metadata", "--log-level", "warning"},
                           (*dir_ / "mpmd.log").string());
     for (int i = 0; i < 100; ++i) {
       if (RunCommand(Ctl("health")).exit_code == 0) return;
@@ -88,7 +90,7 @@ class CliTest : public ::testing::Test {
     const CommandResult r = RunCommand(Ctl("--json submit " + args));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
-    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\""))) << r.out;
+    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\""))) << r.out;
     return m.size() > 1 ? m[1].str() : "";
   }
 

@@ -57,7 +57,8 @@ class DurabilityTest : public ::testing::Test {
   }
   void StartDaemon(const std::string& extra = "") {
     std::vector<std::string> argv = {kMpmd, "--listen", "127.0.0.1:" + std::to_string(port_), "--data-dir",
-                                     (dir_ / "data").string(), "--checkpoint-every", "5"};
+                                     (dir_ / "data").string(), "--checkpoint-every", "5",
+                                     "--require-session-metadata"};
     if (!extra.empty()) argv.push_back(extra);
     daemon_ = std::make_unique<Process>(argv, (dir_ / ("mpmd" + std::to_string(starts_++) + ".log")).string());
     for (int i = 0; i < 100; ++i) {
@@ -84,7 +85,7 @@ TEST_F(DurabilityTest, KillNineRestartResumesBitForBitAndStreamsReconnect) {
   CommandResult r = RunCommand(Ctl("--json submit " + scene.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
   const std::string id = m[1];
   const fs::path stored = dir_ / "data" / "sessions" / id / "frames";
   const fs::path out = dir_ / "out";
@@ -145,7 +146,7 @@ TEST_F(DurabilityTest, PausedAndQueuedSessionsSurviveARestart) {
   CommandResult r = RunCommand(Ctl("--json submit --paused " + scene.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
   const std::string id = m[1];
   daemon_->Kill(SIGKILL);
   StartDaemon();
@@ -199,7 +200,7 @@ TEST_F(DurabilityTest, RetentionRemovesOldestFinishedSessions) {
     CommandResult r = RunCommand(Ctl("--json submit --watch " + scene.string()));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
-    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\"")));
+    EXPECT_TRUE(std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-z-]+)\"")));
     return m[1].str();
   };
   const std::string old_id = submit();

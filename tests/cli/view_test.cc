@@ -121,8 +121,9 @@ class ViewTest : public ::testing::Test {
     fs::create_directories(*dir_);
     std::ofstream(*dir_ / "tokens") << std::string(kToken) + " viewer\n";
     daemon_port_ = testing::FreePort();
+    // --require-session-metadata: the gateway names the session of each call (x-mpm-session).
     daemon_ = new Process({kMpmd, "--listen", "127.0.0.1:" + std::to_string(daemon_port_), "--auth-tokens",
-                           (*dir_ / "tokens").string(), "--log-level", "warning"},
+                           (*dir_ / "tokens").string(), "--require-session-metadata", "--log-level", "warning"},
                           (*dir_ / "mpmd.log").string());
     for (int i = 0; i < 100 && RunCommand(Ctl("health")).exit_code != 0; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -242,7 +242,7 @@ async function main() {
   // The daemon and the session.
   const port = await freePort();
   const server = `127.0.0.1:${port}`;
-  const mpmd = start('mpmd', [MPMD, '--listen', server, '--log-level', 'warning', '--data-dir', path.join(work, 'data')]);
+  const mpmd = start('mpmd', [MPMD, '--listen', server, '--require-session-metadata', '--log-level', 'warning', '--data-dir', path.join(work, 'data')]);
   const healthy = await waitFor(async () => (await run([MPMCTL, '--server', server, '--timeout', '2', 'health'])).code === 0, 20000);
   require_(healthy, 'mpmd is healthy', healthy ? server : logOf(mpmd));
 
