@@ -69,8 +69,8 @@ RUN if [ -n "$MPM_TEST_DIRS" ]; then \
 FROM debian:bookworm-slim AS runtime-files
 
 # The runtime libraries of mpmd and mpmctl (ldd of both: gRPC 1.51, protobuf 3.21, abseil,
-# c-ares, re2, OpenSSL 3, assimp 5 with draco and minizip, libgomp, libstdc++); no docs or
-# locales, no apt lists left behind.
+# c-ares, re2, OpenSSL 3, assimp 5 with draco and minizip, libgomp, libstdc++) and HAProxy 2.6
+# for the cluster's front; no docs or locales, no apt lists left behind.
 RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-exclude=/usr/share/man/*' \
       'path-exclude=/usr/share/info/*' 'path-exclude=/usr/share/locale/*' \
       'path-exclude=/usr/share/lintian/*' >/etc/dpkg/dpkg.cfg.d/90-mpm-nodoc \
@@ -78,6 +78,7 @@ RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-exclude=/usr/share/man/*
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libc-ares2 libre2-9 libssl3 \
       libassimp5 libgomp1 libstdc++6 zlib1g \
+      haproxy \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 
@@ -90,9 +91,16 @@ RUN groupadd --system --gid 10001 mpm \
 COPY --from=build /build/server/service/mpmd /build/client/cli/mpmctl /usr/local/bin/
 COPY --from=build /src/scenes/ /opt/mpm/scenes/
 COPY docker/entrypoint.sh /usr/local/bin/mpm-entrypoint
+# The cluster's front (docker/compose.cluster.yaml, docker/k8s/): HAProxy with its config and
+# its grpc.health.v1 check (mpmctl health).
+COPY docker/haproxy/mpm-front.cfg /etc/mpm/mpm-front.cfg
+COPY docker/haproxy/mpm-health-check /usr/local/bin/mpm-health-check
 # Fail the build, not the first start, if a runtime library is missing.
 RUN ! ldd /usr/local/bin/mpmd /usr/local/bin/mpmctl | grep 'not found' \
- && mpmd --version && mpmctl --version
+ && mpmd --version && mpmctl --version \
+ && MPM_FRONT_BIND=:50051 MPM_NODE1_NAME=a MPM_NODE2_NAME=b MPM_NODE3_NAME=c \
+    MPM_NODE1_ADDR=127.0.0.1:1 MPM_NODE2_ADDR=127.0.0.1:2 MPM_NODE3_ADDR=127.0.0.1:3 \
+    MPM_CHECK_PATH=/usr/local/bin haproxy -c -q -f /etc/mpm/mpm-front.cfg
 # What the base image carries and a server does not need (docs, locales, apt's caches); the
 # final stage copies this tree as one layer, so the deleted files really leave the image.
 RUN rm -rf /usr/share/doc/* /usr/share/man/* /usr/share/info/* /usr/share/locale/* \

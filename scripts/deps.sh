@@ -22,6 +22,7 @@ packages=(
   openssl                 # tests/service: certificates for the TLS tests
   clang-14 libclang-rt-14-dev libomp-14-dev  # fuzz.sh and the sanitizer trees: libFuzzer, ASan, UBSan, TSan, libomp (Archer)
   python3-grpcio python3-protobuf python3-numpy python3-pytest python3-matplotlib  # client/python, its tests, examples
+  haproxy                 # tests/cluster and docker/: the gRPC front of many daemons
   chromium                # tests/viewer: the page in a real browser (headless, WebGL through SwiftShader)
 )
 # node and npm for client/viewer, from Debian unless some node is already there (NodeSource's

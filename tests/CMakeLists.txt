@@ -87,3 +87,4 @@ if(TARGET mpmctl AND TARGET mpmd)  # MPM_BUILD_CLIENT=OFF builds no mpmctl to te
   add_subdirectory(viewer)
 endif()
 add_subdirectory(python)
+add_subdirectory(cluster)

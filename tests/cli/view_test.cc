@@ -72,8 +72,10 @@ class PageClient {
     return m;
   }
   // Reads until a message satisfies `want` within `seconds` (the gateway sends text each
-  // second, so reads never block for long); other messages are skipped. A failure names the
-  // last status the gateway sent for the session and its worker's state.
+  // second, so reads never block for long); other messages are skipped, and a skipped frame is
+  // acknowledged as the page does (else the gateway, which sends the next frame only after an
+  // ack, would wait for it). A failure names the last status the gateway sent for the session
+  // and its worker's state.
   template <typename Pred>
   Message ReadUntil(Pred want, int seconds = 60) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
@@ -82,6 +84,7 @@ class PageClient {
       if (!m.binary && m.json.value("type", "") == "session") last_session_ = m.json;
       if (!m.binary && m.json.value("type", "") == "gateway") last_gateway_ = m.json;
       if (want(m)) return m;
+      if (m.binary) Send({{"op", "ack"}, {"frame", m.json["frame"]}});
     }
     ADD_FAILURE() << "no such message in " << seconds << " s; last session status "
                   << last_session_.dump() << "; gateway " << last_gateway_.dump();
@@ -137,7 +140,7 @@ class ViewTest : public ::testing::Test {
       "output": {"attributes": ["OBJECT"], "meshing": true, "mesh_resolution": 32}})";
     const CommandResult r = RunCommand(Ctl("--json submit --paused " + (*dir_ / "scene.json").string()));
     std::smatch m;
-    if (std::regex_search(r.out, m, std::regex("\"id\":\"(s-[0-9a-f]+)\""))) session_ = new std::string(m[1]);
+    if (std::regex_search(r.out, m, std::regex("\"id\":\"(s-[a-z0-9-]+)\""))) session_ = new std::string(m[1]);
     view_port_ = testing::FreePort();
     gateway_ = StartGateway(view_port_, kToken, daemon_port_, "view.log");
   }

@@ -248,7 +248,7 @@ async function main() {
 
   const scene = path.join(SCENES, 'default.json');
   const sub = await run([MPMCTL, '--server', server, '--json', 'submit', scene, '--label', 'test=viewer', '--paused']);
-  const idm = /"id":"(s-[0-9a-f]+)"/.exec(sub.out);
+  const idm = /"id":"(s-[a-z0-9-]+)"/.exec(sub.out);
   require_(sub.code === 0 && idm, 'submit scenes/default.json (paused)', idm ? idm[1] : `${sub.out}${sub.err}`);
   const id = idm[1];
 
