@@ -5,17 +5,26 @@
 # takes the cluster down with its volumes (trap on EXIT). Exits non-zero on any failure.
 #
 #   docker/cluster-smoke-test.sh
-#   COMPOSE="podman-compose" docker/cluster-smoke-test.sh
+#   DOCKER=../shared/tools/podman-docker MPM_HOST_NETWORK=1 docker/cluster-smoke-test.sh
 #
 # Environment:
-#   COMPOSE="docker compose"       the compose command
+#   DOCKER=docker                  the docker command; compose runs as "$DOCKER compose"
+#   COMPOSE="$DOCKER compose"      or another compose command
+#   MPM_HOST_NETWORK=1             the containers share the host's network (podman-docker):
+#                                  each daemon and the front get a free port on 127.0.0.1
 #   MPM_PUBLISH=127.0.0.1:50071    the front's host address (compose.cluster.yaml's MPM_PUBLISH)
 #   MPMCTL=build/client/cli/mpmctl the host's mpmctl
 #   SMOKE_TIMEOUT=300              seconds the session may take
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-read -r -a COMPOSE <<<"${COMPOSE:-docker compose}"
+read -r -a COMPOSE <<<"${COMPOSE:-${DOCKER:-docker} compose}"
+free_port() { /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+if [ "${MPM_HOST_NETWORK:-0}" = 1 ]; then
+  export MPM_NODE_HOST=127.0.0.1 MPM_NODE0_PORT=$(free_port) MPM_NODE1_PORT=$(free_port)
+  export MPM_NODE2_PORT=$(free_port) MPM_FRONT_PORT=$(free_port)
+  export MPM_PUBLISH=127.0.0.1:$MPM_FRONT_PORT
+fi
 export MPM_PUBLISH=${MPM_PUBLISH:-127.0.0.1:50071}
 MPMCTL=${MPMCTL:-build/client/cli/mpmctl}
 TIMEOUT=${SMOKE_TIMEOUT:-300}

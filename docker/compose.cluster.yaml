@@ -10,6 +10,11 @@
 #   mpmctl --server 127.0.0.1:50051 list           # every node's sessions
 #   docker compose -f docker/compose.cluster.yaml down   (-v also deletes the volumes)
 #
+# Addresses: on a compose network each daemon is its service name on port 50051. Where the
+# containers share the host's network (podman-docker here) give each its own port and
+# 127.0.0.1: MPM_NODE_HOST=127.0.0.1 MPM_NODE0_PORT=... MPM_NODE1_PORT=... MPM_NODE2_PORT=...
+# MPM_FRONT_PORT=... (docker/cluster-smoke-test.sh does with MPM_HOST_NETWORK=1).
+#
 # Tokens and TLS: give every node the same --auth-tokens file (the front forwards the
 # authorization header; ListSessions forwards it to peers); TLS at the front: set
 # MPM_FRONT_CERT=/run/mpm/front.pem (certificate + key) in the front's environment and mount it.
@@ -18,7 +23,7 @@ name: mpm-cluster
 x-node: &node
   image: mpm-service:latest
   healthcheck:
-    test: ["CMD-SHELL", "mpmctl --server 127.0.0.1:50051 --timeout 3 health"]
+    test: ["CMD-SHELL", "mpmctl --server 127.0.0.1:$${MPMD_PORT} --timeout 3 health"]
     interval: 10s
     timeout: 5s
     retries: 3
@@ -32,17 +37,26 @@ services:
     build:
       context: ..
       dockerfile: docker/Dockerfile
-    command: ["--node-id", "mpmd-0", "--peers", "mpmd-1=mpmd-1:50051,mpmd-2=mpmd-2:50051"]
+    environment:
+      MPMD_PORT: "${MPM_NODE0_PORT:-50051}"
+    command: ["--node-id", "mpmd-0", "--peers",
+              "mpmd-1=${MPM_NODE_HOST:-mpmd-1}:${MPM_NODE1_PORT:-50051},mpmd-2=${MPM_NODE_HOST:-mpmd-2}:${MPM_NODE2_PORT:-50051}"]
     volumes: [mpm-data-0:/data]
   mpmd-1:
     <<: *node
     depends_on: [mpmd-0]   # the image is built once, by mpmd-0
-    command: ["--node-id", "mpmd-1", "--peers", "mpmd-0=mpmd-0:50051,mpmd-2=mpmd-2:50051"]
+    environment:
+      MPMD_PORT: "${MPM_NODE1_PORT:-50051}"
+    command: ["--node-id", "mpmd-1", "--peers",
+              "mpmd-0=${MPM_NODE_HOST:-mpmd-0}:${MPM_NODE0_PORT:-50051},mpmd-2=${MPM_NODE_HOST:-mpmd-2}:${MPM_NODE2_PORT:-50051}"]
     volumes: [mpm-data-1:/data]
   mpmd-2:
     <<: *node
     depends_on: [mpmd-0]
-    command: ["--node-id", "mpmd-2", "--peers", "mpmd-0=mpmd-0:50051,mpmd-1=mpmd-1:50051"]
+    environment:
+      MPMD_PORT: "${MPM_NODE2_PORT:-50051}"
+    command: ["--node-id", "mpmd-2", "--peers",
+              "mpmd-0=${MPM_NODE_HOST:-mpmd-0}:${MPM_NODE0_PORT:-50051},mpmd-1=${MPM_NODE_HOST:-mpmd-1}:${MPM_NODE1_PORT:-50051}"]
     volumes: [mpm-data-2:/data]
 
   front:
@@ -50,18 +64,18 @@ services:
     depends_on: [mpmd-0, mpmd-1, mpmd-2]
     entrypoint: ["haproxy", "-db", "-f", "/etc/mpm/mpm-front.cfg"]
     environment:
-      MPM_FRONT_BIND: "0.0.0.0:50051"
+      MPM_FRONT_BIND: "0.0.0.0:${MPM_FRONT_PORT:-50051}"
       MPM_NODE1_NAME: mpmd-0
-      MPM_NODE1_ADDR: "mpmd-0:50051"
+      MPM_NODE1_ADDR: "${MPM_NODE_HOST:-mpmd-0}:${MPM_NODE0_PORT:-50051}"
       MPM_NODE2_NAME: mpmd-1
-      MPM_NODE2_ADDR: "mpmd-1:50051"
+      MPM_NODE2_ADDR: "${MPM_NODE_HOST:-mpmd-1}:${MPM_NODE1_PORT:-50051}"
       MPM_NODE3_NAME: mpmd-2
-      MPM_NODE3_ADDR: "mpmd-2:50051"
+      MPM_NODE3_ADDR: "${MPM_NODE_HOST:-mpmd-2}:${MPM_NODE2_PORT:-50051}"
       MPM_CHECK_PATH: "/usr/local/bin:/usr/bin:/bin"
     ports:
-      - "${MPM_PUBLISH:-127.0.0.1:50051}:50051"
+      - "${MPM_PUBLISH:-127.0.0.1:50051}:${MPM_FRONT_PORT:-50051}"
     healthcheck:
-      test: ["CMD-SHELL", "mpmctl --server 127.0.0.1:50051 --timeout 3 health"]
+      test: ["CMD-SHELL", "mpmctl --server 127.0.0.1:${MPM_FRONT_PORT:-50051} --timeout 3 health"]
       interval: 10s
       timeout: 5s
       retries: 3

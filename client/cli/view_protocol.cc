@@ -116,7 +116,9 @@ std::string EncodeFrameMessage(const FrameHeader& header, const std::string& dat
 std::string SessionsMessage(const v1::ListSessionsResponse& list) {
   Json sessions = Json::array();
   for (const v1::Session& s : list.sessions()) sessions.push_back(Listing(s));
-  return Json{{"type", "sessions"}, {"sessions", sessions}}.dump();
+  Json unreachable = Json::array();
+  for (const std::string& node : list.unreachable_nodes()) unreachable.push_back(node);
+  return Json{{"type", "sessions"}, {"sessions", sessions}, {"unreachable_nodes", unreachable}}.dump();
 }
 
 std::string SessionMessage(const v1::Session& s) {

@@ -31,8 +31,9 @@ bool SectionsFit(const FrameHeader& header, std::size_t data_size);
 std::string EncodeFrameMessage(const FrameHeader& header, const std::string& data,
                                const v1::Session& session, bool live);
 
-// {"type": "sessions", "sessions": [...]}: id, scene_name, state, frames_done, frames_total,
-// eta_s (null when not running), substeps_per_s, labels.
+// {"type": "sessions", "sessions": [...], "unreachable_nodes": [...]}: per session id,
+// scene_name, state, frames_done, frames_total, eta_s (null when not running), substeps_per_s,
+// labels; the nodes of a cluster whose sessions could not be listed (mpmd --peers).
 std::string SessionsMessage(const v1::ListSessionsResponse& list);
 // {"type": "session", "session": {...}}: the listing's fields plus objects, colliders (those
 // shown in frames), domain_extent, frame_duration, oldest_frame, newest_frame, meshing, error.

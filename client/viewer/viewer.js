@@ -16,6 +16,7 @@ const TERMINAL = new Set(['COMPLETED', 'FAILED', 'CANCELLED']);
 const state = {
   connected: false,
   sessions: [],
+  unreachableNodes: [], // cluster nodes whose sessions the daemon could not list
   session: null,        // the open session's last "session" message, or null
   frame: null,          // index of the frame on screen
   time: null,           // its simulation time
@@ -36,7 +37,7 @@ const $ = (id) => document.getElementById(id);
 const ui = {
   conn: $('conn'), banner: $('banner'), bannerCode: $('banner-code'), bannerText: $('banner-text'),
   bannerClose: $('banner-close'), sessionsBody: document.querySelector('#sessions tbody'),
-  sessionsEmpty: $('sessions-empty'), view: $('view'), overlay: $('overlay'), legend: $('legend'),
+  sessionsEmpty: $('sessions-empty'), sessionsUnreachable: $('sessions-unreachable'), view: $('view'), overlay: $('overlay'), legend: $('legend'),
   head: $('session-head'), play: $('btn-play'), slider: $('slider'), live: $('btn-live'),
   roFrame: $('ro-frame'), roRange: $('ro-range'), roTime: $('ro-time'), roRate: $('ro-rate'),
   roFps: $('ro-fps'), particles: $('tg-particles'), pause: $('btn-pause'),
@@ -153,6 +154,7 @@ function onMessage(msg) {
   switch (msg.type) {
     case 'sessions':
       state.sessions = msg.sessions || [];
+      state.unreachableNodes = msg.unreachable_nodes || [];
       clearBanner(['daemon']);   // the daemon answers (again)
       renderSessions();
       break;
@@ -235,6 +237,10 @@ function renderSessions() {
     body.append(tr);
   }
   ui.sessionsEmpty.hidden = state.sessions.length > 0;
+  const away = state.unreachableNodes;
+  ui.sessionsUnreachable.hidden = away.length === 0;
+  ui.sessionsUnreachable.textContent = away.length
+    ? `Not reachable: node ${away.join(', ')} (their sessions are not listed).` : '';
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -105,6 +105,17 @@ TEST(ViewProtocolTest, Uint16PositionsCarryTheirExtent) {
   EXPECT_FALSE(j.contains("object"));
 }
 
+TEST(ViewProtocolTest, SessionsMessageNamesTheNodesThatDidNotAnswer) {
+  v1::ListSessionsResponse list;
+  list.add_sessions()->set_id("s-n1-000000000001");
+  list.add_unreachable_nodes("n2");
+  const Json j = Json::parse(cli::view::SessionsMessage(list));
+  EXPECT_EQ(j["sessions"].size(), 1u);
+  EXPECT_EQ(j["sessions"][0]["id"], "s-n1-000000000001");
+  EXPECT_EQ(j["unreachable_nodes"], Json::array({"n2"}));
+  EXPECT_EQ(Json::parse(cli::view::SessionsMessage({}))["unreachable_nodes"], Json::array());
+}
+
 TEST(ViewProtocolTest, GatewayMessageSaysWhatTheWorkerSendsNext) {
   EXPECT_EQ(Json::parse(cli::view::GatewayMessage(true, false, 41, -1)),
             (Json{{"type", "gateway"}, {"following", true}, {"awaiting_ack", false}, {"last_sent", 41}, {"seek", -1}}));
