@@ -11,9 +11,10 @@
 #   docker compose -f docker/compose.cluster.yaml down   (-v also deletes the volumes)
 #
 # Addresses: on a compose network each daemon is its service name on port 50051. Where the
-# containers share the host's network (podman-docker here) give each its own port and
-# 127.0.0.1: MPM_NODE_HOST=127.0.0.1 MPM_NODE0_PORT=... MPM_NODE1_PORT=... MPM_NODE2_PORT=...
-# MPM_FRONT_PORT=... (docker/cluster-smoke-test.sh does with MPM_HOST_NETWORK=1).
+# containers share the host's network (podman-docker here) add -f docker/compose.cluster.host.yaml
+# and give each its own port and 127.0.0.1: MPM_NODE_HOST=127.0.0.1 MPM_NODE0_PORT=...
+# MPM_NODE1_PORT=... MPM_NODE2_PORT=... MPM_FRONT_PORT=... (docker/cluster-smoke-test.sh does
+# with MPM_HOST_NETWORK=1; that file says what podman-compose needs as well).
 #
 # Tokens and TLS: give every node the same --auth-tokens file (the front forwards the
 # authorization header; ListSessions forwards it to peers); TLS at the front: set
@@ -63,6 +64,7 @@ services:
     image: mpm-service:latest
     depends_on: [mpmd-0, mpmd-1, mpmd-2]
     entrypoint: ["haproxy", "-db", "-f", "/etc/mpm/mpm-front.cfg"]
+    tmpfs: [/data]   # the image's VOLUME, unused by the front: no anonymous volume left behind
     environment:
       MPM_FRONT_BIND: "0.0.0.0:${MPM_FRONT_PORT:-50051}"
       MPM_NODE1_NAME: mpmd-0
