@@ -28,7 +28,6 @@ MPMCTL=${MPMCTL:-build/client/cli/mpmctl}
 PYTHON=${PYTHON:-/usr/bin/python3}
 FRAMES=${SMOKE_FRAMES:-10}
 SUBMIT_TIMEOUT=${SMOKE_TIMEOUT:-300}
-export BUILDAH_FORMAT=docker  # podman: keep HEALTHCHECK (the OCI format has none)
 
 started=$(date +%s)
 say() { echo "smoke-test: $*"; }
@@ -61,12 +60,7 @@ trap 'exit 130' INT TERM
 # --- image ---------------------------------------------------------------------------------
 if [ "${SKIP_BUILD:-0}" != 1 ]; then
   say "building $IMAGE (docker/Dockerfile; log in the output on failure)..."
-  # shellcheck disable=SC2086
-  if ! "$DOCKER" build -f docker/Dockerfile -t "$IMAGE" ${BUILD_ARGS:-} . >"$tmp/build.log" 2>&1; then
-    tail -n 60 "$tmp/build.log" >&2
-    fail "docker build failed"
-  fi
-  grep -E '^(100% tests passed|[0-9]+% tests passed|Total Test time)' "$tmp/build.log" | sed 's/^/smoke-test:   build stage: /' || true
+  DOCKER=$DOCKER docker/build-image.sh "$IMAGE" smoke-test || fail "docker build failed"
   say "built in $(elapsed)"
 fi
 user=$("$DOCKER" image inspect --format '{{.Config.User}}' "$IMAGE") || fail "no image $IMAGE"
