@@ -36,9 +36,14 @@ inline constexpr double kScale = 1;   // uniform scale of an object's shape
 inline constexpr bool kFitKeepAspect = true;  // transform.fit scales uniformly
 inline constexpr bool kColliderOutputMesh = true;  // a collider's surface goes out with frames
 
-// Output: surface meshes (seed section 3.1).
-inline constexpr int kMeshResolution = 176;  // density cells along the longest axis (seed 3.1)
-inline constexpr double kIsoLevel = 0.125;   // rho_base, iso level of the density (seed 3.1)
+// Output: surface meshes (surface/mesher.h; the seed's kernel: section 3.1).
+inline constexpr int kMeshResolution = 176;  // mesh cells along the longest axis (seed 3.1)
+// The particle kernel (surface/mesher.h): on scenes/default.json these keep the fluid one sheet
+// (9 components at frame 120, 43 at frame 60) with its volume (0.99 of sum V0 J at frame 120);
+// a resting lattice's surface then sits about 0.3 spacings outside its particles' volume.
+inline constexpr double kSurfaceRadius = 1.75;  // kernel node spacing, multiple of the particle spacing
+inline constexpr double kSurfaceIso = 0.3;      // iso level, fraction of the rest density
+inline constexpr double kIsoLevel = 0.125;   // rho_base of the seed's kernel (seed 3.1)
 inline constexpr int kMeshSmoothing = 0;     // Taubin iterations; 0 = off
 inline constexpr double kTaubinLambda = 0.5;  // Taubin smoothing step, > 0
 inline constexpr double kTaubinMu = -0.53;    // Taubin inflation step, < -lambda

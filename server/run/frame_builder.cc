@@ -20,8 +20,13 @@ FrameBuilder::FrameBuilder(const SceneSetup& scene)
   if (output_.meshing) {
     MesherOptions options;
     options.resolution = output_.mesh_resolution;
+    options.kernel = output_.seed_kernel ? SurfaceKernel::kSeed : SurfaceKernel::kParticles;
+    options.radius = output_.surface_radius;
+    options.iso = output_.surface_iso;
     options.iso_level = output_.iso_level;
     options.smoothing_iterations = output_.mesh_smoothing;
+    options.group_spacing = GroupSpacing(scene.state.particles.vol0, scene.state.particles.object,
+                                         object_count_);
     mesher_ = std::make_unique<Mesher>(scene.model.Extent(), options);
   }
   const Vec3d extent = scene.model.Extent().cast<double>();

@@ -144,17 +144,35 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
 
   // Mesher: density blocks over each object's bounds (h = longest extent / mesh resolution).
   if (scene.output().meshing()) {
-    const int res = scene.output().has_mesh_resolution() ? int(scene.output().mesh_resolution())
-                                                         : defaults::kMeshResolution;
+    const int res = scene.output().surface().has_resolution() ? int(scene.output().surface().resolution())
+                    : scene.output().has_mesh_resolution() ? int(scene.output().mesh_resolution())
+                                                           : defaults::kMeshResolution;
     const double h = grid.extent().maxCoeff() / res;
     Vec3i field_table;
     for (int a = 0; a < 3; ++a)
       field_table(a) = int(std::ceil(grid.extent()(a) / h / kFieldBlockWidth)) + 3;
-    std::uint64_t blocks = 0;
-    for (const ObjectEstimate& e : estimate->objects)
-      blocks += BlocksOver(e.bounds, h, kFieldBlockWidth, field_table);
+    // The particle kernel: a field per object at node spacing a = radius * spacing, and the
+    // mesh grid's field reaching 3.5 a beyond the particles (surface/mesher.h).
+    const v1::Output::Surface& surface = scene.output().surface();
+    const bool particle_kernel = surface.kernel() != v1::Output::Surface::SEED;
+    const double radius = surface.has_radius() ? surface.radius() : defaults::kSurfaceRadius;
+    std::uint64_t blocks = 0, kernel_bytes = 0;
+    for (const ObjectEstimate& e : estimate->objects) {
+      Eigen::AlignedBox3d bounds = e.bounds;
+      if (particle_kernel && e.spacing > 0) {
+        const double a = radius * e.spacing;
+        Vec3i table;
+        for (int k = 0; k < 3; ++k) table(k) = int(std::ceil(grid.extent()(k) / a / kFieldBlockWidth)) + 3;
+        const std::uint64_t coarse = std::min(BlocksOver(e.bounds, a, kFieldBlockWidth, table),
+                                              std::uint64_t(table.prod()));
+        kernel_bytes += coarse * kFieldBytesPerBlock + std::uint64_t(table.prod()) * sizeof(std::int32_t);
+        bounds.min().array() -= 3.5 * a;
+        bounds.max().array() += 3.5 * a;
+      }
+      blocks += BlocksOver(bounds, h, kFieldBlockWidth, field_table);
+    }
     blocks = std::min(blocks, std::uint64_t(field_table.prod()));
-    estimate->mesher_bytes = blocks * kFieldBytesPerBlock +
+    estimate->mesher_bytes = blocks * kFieldBytesPerBlock + kernel_bytes +
                              std::uint64_t(field_table.prod()) * sizeof(std::int32_t) +
                              n * sizeof(std::uint32_t);
   }

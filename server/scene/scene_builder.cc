@@ -278,6 +278,10 @@ Status SceneBuilder::Plan() {
   }
   plan_.output.meshing = out.meshing();
   if (out.has_mesh_resolution()) plan_.output.mesh_resolution = int(out.mesh_resolution());
+  if (out.surface().has_resolution()) plan_.output.mesh_resolution = int(out.surface().resolution());
+  plan_.output.seed_kernel = out.surface().kernel() == v1::Output::Surface::SEED;
+  if (out.surface().has_radius()) plan_.output.surface_radius = out.surface().radius();
+  if (out.surface().has_iso()) plan_.output.surface_iso = out.surface().iso();
   if (out.has_iso_level()) plan_.output.iso_level = out.iso_level();
   if (out.has_mesh_smoothing()) plan_.output.mesh_smoothing = int(out.mesh_smoothing());
   // Materials by name: the built-in ones (the seed's three and one per new model), then the

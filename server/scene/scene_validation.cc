@@ -86,6 +86,7 @@ void CheckEnums(Problems* p, const Scene& scene) {
   for (int i = 0; i < scene.output().attributes_size(); ++i)
     CheckEnum<v1::Output::Attribute>(p, "output.attributes[" + std::to_string(i) + "]",
                                      scene.output().attributes(i));
+  CheckEnum<v1::Output::Surface::Kernel>(p, "output.surface.kernel", scene.output().surface().kernel());
 }
 
 }  // namespace
@@ -240,6 +241,16 @@ Status ValidateScene(const Scene& scene, const SceneLimits& limits) {
   if (out.has_mesh_resolution())
     InRange(&p, "output.mesh_resolution", out.mesh_resolution(), 16, 1024, false, false);
   if (out.has_iso_level()) InRange(&p, "output.iso_level", out.iso_level(), 0, 1, true, true);
+  const v1::Output::Surface& surface = out.surface();
+  if (surface.has_radius()) InRange(&p, "output.surface.radius", surface.radius(), 0.5, 4, false, false);
+  if (surface.has_iso()) InRange(&p, "output.surface.iso", surface.iso(), 0, 1, true, true);
+  if (surface.has_resolution()) {
+    InRange(&p, "output.surface.resolution", surface.resolution(), 16, 1024, false, false);
+    p.Check(!out.has_mesh_resolution() || out.mesh_resolution() == surface.resolution(),
+            "output.surface.resolution",
+            "is " + Num(surface.resolution()) + " but output.mesh_resolution is " +
+                Num(out.mesh_resolution()) + ": set one of them");
+  }
   if (out.has_mesh_smoothing())
     InRange(&p, "output.mesh_smoothing", out.mesh_smoothing(), 0, 100, false, false);
 

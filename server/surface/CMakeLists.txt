@@ -2,8 +2,10 @@
 add_library(mpm_surface
   collider_surface.cc
   density_field.cc
+  field_resample.cc
   marching_cubes.cc
   mc_tables.cc
+  mesh_measure.cc
   mesher.cc
   taubin.cc
 )

@@ -72,8 +72,9 @@ MPM_SURFACE_KERNEL int SplatBlock(const std::array<float, 3>* g, std::uint32_t c
 
 // Sums into `out` (kFieldBlockNodes) the parts of the scatter buffers src[nb] (nullptr: none)
 // of the particle blocks at coord - (nb >> 2, (nb >> 1) & 1, nb & 1) that overlap the block,
-// in the order nb = 0..7; returns the largest value.
-MPM_SURFACE_KERNEL float SumBlock(const float* const src[8], float* out) {
+// in the order nb = 0..7, times `scale`; sets the smallest and largest value.
+MPM_SURFACE_KERNEL void SumBlock(const float* const src[8], float scale, float* out, float* lo,
+                                 float* hi) {
   float sum[kFieldBlockNodes] = {};
   for (int nb = 0; nb < 8; ++nb) {
     if (!src[nb]) continue;
@@ -87,27 +88,36 @@ MPM_SURFACE_KERNEL float SumBlock(const float* const src[8], float* out) {
     else
       AddRows<kW>(start, ni, nj, sum);
   }
-  float mx = 0;
+  float mx = 0, mn = sum[0] * scale;
   for (int i = 0; i < kFieldBlockNodes; ++i) {
-    out[i] = sum[i];
-    mx = std::max(mx, sum[i]);
+    out[i] = sum[i] * scale;
+    mx = std::max(mx, out[i]);
+    mn = std::min(mn, out[i]);
   }
-  return mx;
+  *lo = mn;
+  *hi = mx;
 }
 
 }  // namespace
 
 void DensityField::Configure(const Vec3& extent, int resolution) {
-  if (extent == extent_ && resolution == resolution_) return;
+  ConfigureCellSize(extent, extent.maxCoeff() / Real(resolution));
+}
+
+void DensityField::ConfigureCellSize(const Vec3& extent, Real cell_size, int reach) {
+  reach = std::max(reach, 1);
+  if (extent == extent_ && cell_size == h_ && reach == reach_nodes_) return;
   extent_ = extent;
-  resolution_ = resolution;
-  h_ = extent.maxCoeff() / Real(resolution);
+  h_ = cell_size;
   inv_h_ = 1 / h_;
+  reach_nodes_ = reach;
+  // Room below node 0 for the reach and one more cell of marching cubes.
+  node_shift_ = kW * ((reach + 1 + kW - 1) / kW);
   max_grid_ = extent * inv_h_;
-  // Internal nodes reach kNodeShift + ceil(max_grid) + 3 (stencil overhang, MC cells and the
+  // Internal nodes reach node_shift + ceil(max_grid) + reach + 2 (values, MC cells and the
   // central differences of normals), plus one block of slack.
   for (int a = 0; a < 3; ++a)
-    blocks_(a) = ((kNodeShift + static_cast<int>(std::ceil(max_grid_(a))) + 3) >> kFieldBlockBits) + 2;
+    blocks_(a) = ((node_shift_ + static_cast<int>(std::ceil(max_grid_(a))) + reach + 2) >> kFieldBlockBits) + 2;
   slot_of_key_.assign(std::size_t(blocks_.prod()), -1);
   coords_.clear();
 }
@@ -115,12 +125,12 @@ void DensityField::Configure(const Vec3& extent, int resolution) {
 DensityField::Float3 DensityField::GridCoord(const Vec3& x) const {
   Float3 g;
   for (int a = 0; a < 3; ++a)
-    g[a] = static_cast<float>(std::clamp(x(a) * inv_h_, Real(0), max_grid_(a)) + kNodeShift);
+    g[a] = static_cast<float>(std::clamp(x(a) * inv_h_, Real(0), max_grid_(a)) + node_shift_);
   return g;
 }
 
 std::uint32_t DensityField::KeyOf(const Float3& g) const {
-  // Truncation is the floor: g >= kNodeShift >= 0.5.
+  // Truncation is the floor: g >= node_shift >= 0.5.
   const Vec3i base(static_cast<int>(g[0] - 0.5f), static_cast<int>(g[1] - 0.5f),
                    static_cast<int>(g[2] - 0.5f));
   return static_cast<std::uint32_t>(Key(Vec3i(base(0) >> kFieldBlockBits,
@@ -129,7 +139,7 @@ std::uint32_t DensityField::KeyOf(const Float3& g) const {
 }
 
 float DensityField::NodeValue(const Vec3i& node) const {
-  const Vec3i n = node + Vec3i::Constant(kNodeShift);
+  const Vec3i n = node + Vec3i::Constant(node_shift_);
   if ((n.array() < 0).any()) return 0;
   const int slot = FindBlock(Vec3i(n(0) >> kFieldBlockBits, n(1) >> kFieldBlockBits,
                                    n(2) >> kFieldBlockBits));
@@ -139,7 +149,7 @@ float DensityField::NodeValue(const Vec3i& node) const {
 }
 
 bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::uint32_t> indices,
-                         const CancelFn& cancelled) {
+                         const CancelFn& cancelled, float scale) {
   // Reset the table entries of the previous call.
   for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
   coords_.clear();
@@ -249,6 +259,7 @@ bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::u
       }
       values_.resize(coords_.size() * kFieldBlockNodes);
       block_max_.resize(coords_.size());
+      block_min_.resize(coords_.size());
     }
     // Each grid block sums the buffers overlapping it, sources in a fixed order.
     const int num_slots = static_cast<int>(coords_.size());
@@ -257,7 +268,8 @@ bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::u
       for (int nb = 0; nb < 8; ++nb)
         src[nb] = sources_[slot][nb] < 0 ? nullptr
                                          : scatter_.data() + std::size_t(sources_[slot][nb]) * kScatterNodes;
-      block_max_[slot] = SumBlock(src, values_.data() + std::size_t(slot) * kFieldBlockNodes);
+      SumBlock(src, scale, values_.data() + std::size_t(slot) * kFieldBlockNodes, &block_min_[slot],
+               &block_max_[slot]);
     });
   }
   if (!stopped[0] && !stopped[1]) return true;

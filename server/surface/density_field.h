@@ -34,23 +34,39 @@ inline constexpr int FieldNodeInBlock(int i, int j, int k) {
 
 class DensityField {
  public:
-  // Internal node coordinates are world node coordinates plus kNodeShift (one block), so that
-  // the stencils of particles on the domain's faces (which reach node -1) and the cells around
+  // Internal node coordinates are world node coordinates plus node_shift() (a whole number
+  // of blocks, one unless Configure was given a larger reach), so that the stencils of
+  // particles on the domain's faces (which reach node -1, or -reach) and the cells around
   // them have non-negative block coordinates.
-  static constexpr int kNodeShift = kFieldBlockWidth;
 
   // Grid over the domain [0, extent] (m, every component > 0) with `resolution` cells along
   // the longest axis: h = max(extent) / resolution.
   void Configure(const Vec3& extent, int resolution);
+  // The same with node spacing h = cell_size (m, > 0) given directly; values may reach
+  // `reach` nodes (>= 1) beyond the domain's faces (Resample's fields reach further than 1).
+  void ConfigureCellSize(const Vec3& extent, Real cell_size, int reach = 1);
+  int node_shift() const { return node_shift_; }
 
   // rho from the particles at positions[indices[i]] for every i, or from all positions when
   // `indices` is empty. Positions are clamped into [0, extent] per axis; non-finite ones are
   // skipped. Summation order is fixed (particle order within a block), independent of threads.
   // `cancelled` is asked before each slab of blocks (surface/slabs.h) of the scatter and sum
   // passes; when it answers true Splat returns false at once and the field is empty
-  // (num_blocks() == 0). Returns true otherwise.
+  // (num_blocks() == 0). Returns true otherwise. Every value is multiplied by `scale` (> 0)
+  // once summed: rho_i = scale * sum_p w_ip.
   bool Splat(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {},
-             const CancelFn& cancelled = nullptr);
+             const CancelFn& cancelled = nullptr, float scale = 1);
+
+  // Replaces this field (configured with its own h) by samples of the smooth field that
+  // `coarse` (any node spacing a) defines: phi(x) = sum_i c_i N(x / a - i), c_i its node
+  // values, N the same quadratic B-spline, so phi is C1 and does not depend on this grid.
+  // Blocks are allocated where phi may be nonzero and sampled exactly where a node within 2
+  // nodes of the block may lie on the other side of `iso` from another; elsewhere (never read
+  // by marching cubes: no crossed edge or normal stencil reaches them) a block holds a bound:
+  // the smallest coarse value around it (all nodes >= iso) or 0 (all nodes < iso). So the
+  // iso-surface and its normals are those of phi. Coarse-to-fine work: the blocks near the
+  // surface only. `cancelled` as in Splat. Implemented in field_resample.cc.
+  bool Resample(const DensityField& coarse, float iso, const CancelFn& cancelled = nullptr);
 
   Real cell_size() const { return h_; }      // h (m)
   const Vec3& extent() const { return extent_; }
@@ -63,6 +79,7 @@ class DensityField {
   // kFieldBlockNodes values of block `slot`, FieldNodeInBlock order.
   const float* block_values(int slot) const { return values_.data() + std::size_t(slot) * kFieldBlockNodes; }
   float block_max(int slot) const { return block_max_[slot]; }
+  float block_min(int slot) const { return block_min_[slot]; }
   // Slot of the block at internal block coordinate `block`, or -1 (not allocated or outside
   // the table: rho = 0 there).
   int FindBlock(const Vec3i& block) const {
@@ -79,14 +96,15 @@ class DensityField {
 
  private:
   using Float3 = std::array<float, 3>;
-  // Internal grid coordinate (x / h + kNodeShift) of a clamped position, in float so that
+  // Internal grid coordinate (x / h + node_shift()) of a clamped position, in float so that
   // binning and splatting see the same stencil base.
   Float3 GridCoord(const Vec3& x) const;
   std::uint32_t KeyOf(const Float3& g) const;
 
   Vec3 extent_ = Vec3::Zero();
-  int resolution_ = 0;
   Real h_ = 0, inv_h_ = 0;
+  int reach_nodes_ = 1;
+  int node_shift_ = kFieldBlockWidth;
   Vec3 max_grid_ = Vec3::Zero();  // extent / h per axis
   Vec3i blocks_{0, 0, 0};
 
@@ -95,6 +113,9 @@ class DensityField {
   std::vector<std::array<std::int32_t, 8>> sources_;  // per slot: particle block at coord - (a,b,c)
   std::vector<float> values_;              // kFieldBlockNodes per slot
   std::vector<float> block_max_;           // per slot
+  std::vector<float> block_min_;           // per slot
+  // Resample scratch: candidate blocks' classes (0 outside, 1 sampled, 2 inside).
+  std::vector<std::uint8_t> class_;
 
   // Binning scratch.
   std::vector<std::uint32_t> keys_;        // per input particle: block key, then slot

@@ -96,6 +96,7 @@ MPM_SURFACE_KERNEL void CountBlock(const std::uint16_t* const masks[8], const Mc
 // Pass 2, vertices of one block: gathers rho at nodes -1 .. kW + 1 around it (0 where no
 // field block is), then places one vertex per crossed owned edge, in the order of pass 1.
 MPM_SURFACE_KERNEL void BlockVertices(const DensityField& field, const Block& b, const Rows& r,
+                                      bool cube_root,
                                       float iso, Eigen::Vector3f* vertices,
                                       Eigen::Vector3f* normals) {
   float f[kG][kG][kG];
@@ -124,8 +125,8 @@ MPM_SURFACE_KERNEL void BlockVertices(const DensityField& field, const Block& b,
                            f[n[0]][n[1]][n[2] + 1] - f[n[0]][n[1]][n[2] - 1]);
   };
   const double h = field.cell_size();
-  const float cbrt_iso = Cbrt(iso);
-  const Vec3i origin = b.coord * kW - Vec3i::Constant(DensityField::kNodeShift);
+  const float edge_iso = cube_root ? Cbrt(iso) : iso;
+  const Vec3i origin = b.coord * kW - Vec3i::Constant(field.node_shift());
   std::uint32_t out = b.vert_begin;
   for (int i = 0; i < kW; ++i)
     for (int j = 0; j < kW; ++j)
@@ -136,9 +137,9 @@ MPM_SURFACE_KERNEL void BlockVertices(const DensityField& field, const Block& b,
           int n1[3] = {n0[0], n0[1], n0[2]};
           ++n1[a];
           const float r0 = f[n0[0]][n0[1]][n0[2]], r1 = f[n1[0]][n1[1]][n1[2]];
-          // Linear in rho^(1/3) (see the header), kept off the nodes.
-          const float c0 = Cbrt(r0), c1 = Cbrt(r1);
-          const float t = std::clamp(c1 != c0 ? (cbrt_iso - c0) / (c1 - c0) : 0.5f,
+          // Linear in rho^(1/3) or in rho (see the header), kept off the nodes.
+          const float c0 = cube_root ? Cbrt(r0) : r0, c1 = cube_root ? Cbrt(r1) : r1;
+          const float t = std::clamp(c1 != c0 ? (edge_iso - c0) / (c1 - c0) : 0.5f,
                                      MarchingCubes::kEdgeMargin, 1 - MarchingCubes::kEdgeMargin);
           Eigen::Vector3d p(origin(0) + i, origin(1) + j, origin(2) + k);
           p(a) += t;
@@ -193,7 +194,7 @@ MPM_SURFACE_KERNEL void BlockTriangles(const Block& b, const Rows& r,
 }  // namespace
 
 bool MarchingCubes::Extract(const DensityField& field, float iso, SurfaceMesh* mesh,
-                            const CancelFn& cancelled) {
+                            const CancelFn& cancelled, bool cube_root) {
   const McTables& table = MarchingCubesTables();
   const Vec3i& dims = field.table_blocks();
   if (dims != table_blocks_) {
@@ -290,7 +291,7 @@ bool MarchingCubes::Extract(const DensityField& field, float iso, SurfaceMesh* m
     if (counted) SlabbedFor(num_blocks, 8, cancelled, &stopped[1], [&](int bi) {
       const Block& b = blocks_[bi];
       if (b.num_verts > 0)
-        BlockVertices(field, b, rows_[bi], iso, mesh->vertices.data(), mesh->normals.data());
+        BlockVertices(field, b, rows_[bi], cube_root, iso, mesh->vertices.data(), mesh->normals.data());
       if (b.num_tris == 0) return;
       // Every block owning a crossed edge is a candidate (one end of the edge is inside).
       const Block* owner_block[8];

@@ -68,8 +68,11 @@ class MarchingCubes {
   // i * h), unit normals. Storage of this object and of `mesh` is reused between calls.
   // `cancelled` is asked before each slab of blocks (surface/slabs.h) of both passes; when it
   // answers true Extract returns false at once with `mesh` empty. Returns true otherwise.
+  // `cube_root`: vertices where rho^(1/3) crosses iso^(1/3) (the seed's kernel, see above);
+  // false: where rho crosses iso linearly (smooth fields such as Resample's, whose profile
+  // near iso is close to linear).
   bool Extract(const DensityField& field, float iso, SurfaceMesh* mesh,
-               const CancelFn& cancelled = nullptr);
+               const CancelFn& cancelled = nullptr, bool cube_root = true);
 
  private:
   std::vector<std::int32_t> slot_of_key_;  // dense table over field blocks: MC block or -1

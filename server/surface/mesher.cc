@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "surface/thread_offsets.h"
 
@@ -13,19 +14,65 @@ constexpr std::size_t kMinParallelParticles = 16384;  // fewer: the group sort r
 
 }  // namespace
 
-Mesher::Mesher(const Vec3& domain_extent, const MesherOptions& options) : options_(options) {
-  options_.resolution = std::max(1, options_.resolution);
-  options_.iso_level = std::max(options_.iso_level, 1e-9);
-  field_.Configure(domain_extent, options_.resolution);
+std::vector<double> GroupSpacing(std::span<const Real> volume, std::span<const std::uint16_t> group,
+                                 int group_count) {
+  std::vector<double> sum(std::max(group_count, 0), 0.0), count(sum.size(), 0.0);
+  const std::size_t n = std::min(volume.size(), group.size());
+  for (std::size_t p = 0; p < n; ++p)
+    if (group[p] < group_count) sum[group[p]] += volume[p], count[group[p]] += 1;
+  for (std::size_t g = 0; g < sum.size(); ++g) sum[g] = count[g] > 0 ? std::cbrt(sum[g] / count[g]) : 0;
+  return sum;
 }
 
+Mesher::Mesher(const Vec3& domain_extent, const MesherOptions& options)
+    : options_(options), extent_(domain_extent) {
+  options_.resolution = std::max(1, options_.resolution);
+  options_.iso_level = std::max(options_.iso_level, 1e-9);
+  options_.iso = std::max(options_.iso, 1e-9);
+  options_.radius = std::max(options_.radius, 1e-3);
+  const Real h = domain_extent.maxCoeff() / Real(options_.resolution);
+  int reach = 1;
+  if (options_.kernel == SurfaceKernel::kParticles) {
+    // phi reaches 3.5 a beyond the particles, which may sit on the domain's faces.
+    double widest = 0;
+    const int groups = std::max<int>(1, static_cast<int>(options_.group_spacing.size()));
+    for (int g = 0; g < groups; ++g) widest = std::max(widest, options_.radius * GroupSpacingFor(g, h));
+    reach = static_cast<int>(std::ceil(3.5 * widest / double(h))) + 1;
+  }
+  field_.ConfigureCellSize(domain_extent, h, reach);
+}
+
+double Mesher::GroupSpacingFor(int g, Real h) const {
+  if (g >= 0 && g < static_cast<int>(options_.group_spacing.size()) && options_.group_spacing[g] > 0)
+    return options_.group_spacing[g];
+  return options_.particle_spacing > 0 ? options_.particle_spacing : double(h);
+}
+
+double Mesher::GroupSpacing(int g) const { return GroupSpacingFor(g, field_.cell_size()); }
+
 bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint32_t> indices,
-                      SurfaceMesh* mesh, const CancelFn& cancelled) {
+                      int group, SurfaceMesh* mesh, const CancelFn& cancelled) {
   if (Interrupted(cancelled)) return false;
   const double t0 = omp_get_wtime();
-  if (!field_.Splat(positions, indices, cancelled)) return false;
-  const double t1 = omp_get_wtime();
-  if (!marching_cubes_.Extract(field_, static_cast<float>(options_.iso_level), mesh, cancelled))
+  double t1 = t0;
+  float iso = static_cast<float>(options_.iso_level);
+  if (options_.kernel == SurfaceKernel::kSeed) {
+    if (!field_.Splat(positions, indices, cancelled)) return false;
+    t1 = omp_get_wtime();
+  } else {
+    // Volume fraction: each particle's volume s^3 over the kernel grid's cell a^3.
+    const std::size_t slot = std::size_t(std::max(group, 0));
+    if (kernel_.size() <= slot) kernel_.resize(slot + 1);
+    DensityField& coarse = kernel_[slot];
+    coarse.ConfigureCellSize(extent_, Real(options_.radius * GroupSpacing(group)));
+    const float scale = static_cast<float>(1 / (options_.radius * options_.radius * options_.radius));
+    if (!coarse.Splat(positions, indices, cancelled, scale)) return false;
+    t1 = omp_get_wtime();
+    iso = static_cast<float>(options_.iso);
+    if (!field_.Resample(coarse, iso, cancelled)) return false;
+  }
+  const double tr = omp_get_wtime();
+  if (!marching_cubes_.Extract(field_, iso, mesh, cancelled, options_.kernel == SurfaceKernel::kSeed))
     return false;
   const double t2 = omp_get_wtime();
   if (!smoother_.Smooth(options_.smoothing_iterations, static_cast<float>(options_.taubin_lambda),
@@ -33,14 +80,15 @@ bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint
     return false;
   const double t3 = omp_get_wtime();
   times_.splat += t1 - t0;
-  times_.marching_cubes += t2 - t1;
+  times_.resample += tr - t1;
+  times_.marching_cubes += t2 - tr;
   times_.smoothing += t3 - t2;
   return true;
 }
 
 Status Mesher::Build(std::span<const Vec3> positions, SurfaceMesh* mesh, const CancelFn& cancelled) {
   times_ = MesherTimes();
-  if (BuildOne(positions, {}, mesh, cancelled)) return Status::Ok();
+  if (BuildOne(positions, {}, -1, mesh, cancelled)) return Status::Ok();
   mesh->Clear();
   return CancelledError("cancelled while meshing");
 }
@@ -80,7 +128,7 @@ Status Mesher::BuildGroups(std::span<const Vec3> positions, std::span<const std:
       mesh.Clear();
       continue;
     }
-    if (!BuildOne(positions, std::span<const std::uint32_t>(by_group_.data() + b, e - b), &mesh,
+    if (!BuildOne(positions, std::span<const std::uint32_t>(by_group_.data() + b, e - b), g, &mesh,
                   cancelled)) {
       meshes->clear();  // no partial output
       return CancelledError("cancelled while meshing");

@@ -26,6 +26,7 @@
 #include "core/solver.h"
 #include "scene/scene_builder.h"
 #include "scene/scene_json.h"
+#include "surface/mesh_measure.h"
 #include "surface/mesher.h"
 
 namespace {
@@ -38,6 +39,7 @@ struct Options {
   std::vector<std::string> mesh_path;
   std::string scenes_dir = MPM_SCENES_DIR;
   int seed_frames = 60;
+  std::vector<std::string> kernels{"particles", "seed"};
 };
 
 // CPU seconds used by this process (all threads): on a busy shared machine the wall time
@@ -62,12 +64,12 @@ struct Input {
   std::vector<std::string> names;
 };
 
-void Run(const char* name, const Input& in, const Options& opt) {
+void RunKernel(const char* name, const Input& in, const Options& opt) {
   for (int threads : opt.threads) {
     omp_set_num_threads(threads);
     mpm::Mesher mesher(in.extent, in.mesher);
     std::vector<mpm::SurfaceMesh> meshes(in.groups);
-    std::vector<double> total, cpu, sort, splat, mc, smooth;
+    std::vector<double> total, cpu, sort, splat, resample, mc, smooth;
     for (int r = 0; r < opt.reps + 2; ++r) {
       const double t0 = omp_get_wtime(), c0 = CpuSeconds();
       if (in.group.empty())
@@ -80,23 +82,35 @@ void Run(const char* name, const Input& in, const Options& opt) {
       cpu.push_back(c * 1e3);
       sort.push_back(mesher.times().group_sort * 1e3);
       splat.push_back(mesher.times().splat * 1e3);
+      resample.push_back(mesher.times().resample * 1e3);
       mc.push_back(mesher.times().marching_cubes * 1e3);
       smooth.push_back(mesher.times().smoothing * 1e3);
     }
-    std::printf("%-9s threads=%d resolution=%d  median %.3f ms  min %.3f ms  cpu %.3f ms"
-                "  [sort %.3f  splat %.3f  mc %.3f  smooth %.3f ms]\n",
-                name, threads, in.mesher.resolution, Median(total),
+    std::printf("%-9s %-9s threads=%d resolution=%d  median %.3f ms  min %.3f ms  cpu %.3f ms"
+                "  [sort %.3f  splat %.3f  resample %.3f  mc %.3f  smooth %.3f ms]\n",
+                name, in.mesher.kernel == mpm::SurfaceKernel::kSeed ? "seed" : "particles",
+                threads, in.mesher.resolution, Median(total),
                 *std::min_element(total.begin(), total.end()), Median(cpu), Median(sort),
-                Median(splat), Median(mc), Median(smooth));
+                Median(splat), Median(resample), Median(mc), Median(smooth));
     if (threads == opt.threads.front())
       for (int g = 0; g < in.groups; ++g) {
         const std::size_t particles =
             in.group.empty() ? in.x.size()
                              : std::count(in.group.begin(), in.group.end(), std::uint16_t(g));
-        std::printf("    %-10s particles=%zu vertices=%zu triangles=%zu\n", in.names[g].c_str(),
-                    particles, meshes[g].vertices.size(), meshes[g].triangles.size());
+        const mpm::MeshMeasure m = mpm::Measure(meshes[g]);
+        std::printf("    %-10s particles=%zu vertices=%zu triangles=%zu area=%.6g volume=%.6g"
+                    " components=%zu\n", in.names[g].c_str(), particles, meshes[g].vertices.size(),
+                    meshes[g].triangles.size(), m.area, m.volume, m.components);
       }
     std::fflush(stdout);
+  }
+}
+
+// Each kernel of --kernels in turn, the same input.
+void Run(const char* name, Input in, const Options& opt) {
+  for (const std::string& k : opt.kernels) {
+    in.mesher.kernel = k == "seed" ? mpm::SurfaceKernel::kSeed : mpm::SurfaceKernel::kParticles;
+    RunKernel(name, in, opt);
   }
 }
 
@@ -123,6 +137,7 @@ bool LoadSeed(const Options& opt, int frames, Input* in) {
   in->x = setup.state.particles.x;
   in->group = setup.state.particles.object;
   in->groups = static_cast<int>(setup.object_names.size());
+  in->mesher.group_spacing = mpm::GroupSpacing(setup.state.particles.vol0, in->group, in->groups);
   in->names = setup.object_names;
   return true;
 }
@@ -146,7 +161,11 @@ int main(int argc, char** argv) {
     else if (a == "--mesh-path") opt.mesh_path.push_back(next());
     else if (a == "--scenes") opt.scenes_dir = next();
     else if (a == "--seed-frames") opt.seed_frames = std::atoi(next().c_str());
-    else if (a == "--threads") {
+    else if (a == "--kernels") {
+      opt.kernels.clear();
+      std::stringstream s(next());
+      for (std::string k; std::getline(s, k, ',');) opt.kernels.push_back(k);
+    } else if (a == "--threads") {
       opt.threads.clear();
       std::stringstream s(next());
       for (std::string t; std::getline(s, t, ',');) opt.threads.push_back(std::atoi(t.c_str()));
@@ -172,6 +191,7 @@ int main(int argc, char** argv) {
     in.mesher.resolution = 256;
     in.mesher.smoothing_iterations = opt.smoothing;
     const double spacing = 1.0 / 256, radius = 0.2;
+    in.mesher.particle_spacing = spacing;
     const int n = static_cast<int>(radius / spacing);
     for (int i = -n; i <= n; ++i)
       for (int j = -n; j <= n; ++j)

@@ -173,6 +173,9 @@ TEST(SceneDefaultsTest, ProtoCommentsAgreeWithTheTable) {
       {"Output.mesh_resolution", {"{}", {d::kMeshResolution}}},
       {"Output.iso_level", {"{}", {d::kIsoLevel}}},
       {"Output.mesh_smoothing", {"{}", {d::kMeshSmoothing}}},
+      {"Surface.radius", {"{}", {d::kSurfaceRadius}}},
+      {"Surface.iso", {"{}", {d::kSurfaceIso}}},
+      {"Surface.resolution", {"{}", {d::kMeshResolution}}},
       {"Scene.colliders", {"none", {}}},
       {"Collider.behavior", {"SEPARATE", {}}},  // Wall{}, checked below
       {"Collider.friction", {"{}", {wall.friction}}},

@@ -50,11 +50,12 @@ void ExpectBallMesh(const SurfaceMesh& m, const Vec3d& c, const Sphere& s, doubl
     ASSERT_GT(m.normals[v].dot(m.vertices[v] - c.cast<float>()), 0) << "vertex " << v;
 }
 
-TEST(MesherTest, BallIsAClosedSphereAtTheIsoRadius) {
+TEST(MesherTest, SeedKernelBallIsAClosedSphereAtTheIsoRadius) {
   // Spacing h (rho about 1 inside, as in the benchmark's ball) and h / 2 (rho about 8).
   const Vec3d c(0.5, 0.5, 0.5);
   for (double spacing_cells : {1.0, 0.5}) {
     MesherOptions opt;
+    opt.kernel = SurfaceKernel::kSeed;
     opt.resolution = 64;
     Mesher mesher(Vec3(1, 1, 1), opt);
     const double h = mesher.cell_size(), spacing = spacing_cells * h;
@@ -70,6 +71,7 @@ TEST(MesherTest, BallIsAClosedSphereAtTheIsoRadius) {
 
 TEST(MesherTest, TwoBallsInTwoGroupsGiveTwoClosedMeshes) {
   MesherOptions opt;
+  opt.kernel = SurfaceKernel::kSeed;  // the exact iso-sphere below is the seed kernel's
   opt.resolution = 64;
   Mesher mesher(Vec3(1, 0.5, 0.5), opt);
   const Vec3d ca(0.25, 0.25, 0.25), cb(0.7, 0.25, 0.25);
@@ -97,7 +99,10 @@ TEST(MesherTest, TwoBallsInTwoGroupsGiveTwoClosedMeshes) {
 }
 
 TEST(MesherTest, ParticlesOnAndBeyondTheDomainFacesAreClampedAndStillClosed) {
+ for (SurfaceKernel kernel : {SurfaceKernel::kSeed, SurfaceKernel::kParticles}) {
+  SCOPED_TRACE(int(kernel));
   MesherOptions opt;
+  opt.kernel = kernel;
   opt.resolution = 32;
   const Vec3 extent(1, 0.5, 0.75);
   Mesher mesher(extent, opt);
@@ -117,14 +122,17 @@ TEST(MesherTest, ParticlesOnAndBeyondTheDomainFacesAreClampedAndStillClosed) {
   ASSERT_GT(mesh.triangles.size(), 1000u);
   EXPECT_TRUE(t.closed_manifold());
   EXPECT_EQ(t.euler % 2, 0);
+  // The seed's kernel reaches 1.5 h beyond a particle, the particle kernel 3.5 a.
   const float h = static_cast<float>(mesher.cell_size());
+  const float reach = kernel == SurfaceKernel::kSeed ? 2 * h : 3.5f * float(opt.radius) * h;
   for (const auto& v : mesh.vertices) {
     ASSERT_TRUE(v.allFinite());
     for (int a = 0; a < 3; ++a) {
-      EXPECT_GE(v(a), -2 * h);
-      EXPECT_LE(v(a), float(extent(a)) + 2 * h);
+      EXPECT_GE(v(a), -reach);
+      EXPECT_LE(v(a), float(extent(a)) + reach);
     }
   }
+ }
 }
 
 TEST(MesherTest, NoParticlesGiveAnEmptyMesh) {
@@ -143,6 +151,7 @@ TEST(MesherTest, NoParticlesGiveAnEmptyMesh) {
 TEST(MesherTest, IdenticalForAnyThreadCount) {
   MesherOptions opt;
   opt.resolution = 96;
+  opt.group_spacing = {0.0186, 0.0234, 0.0234};  // the clouds' mean spacing: phi about 1
   opt.smoothing_iterations = 3;
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(0.1, 0.9);

@@ -27,6 +27,7 @@ TEST(TaubinTest, KeepsABallClosedAndItsVolumeAndReducesRoughness) {
   const Eigen::Vector3f c(0.5f, 0.5f, 0.5f);
   const auto x = testing::LatticeBall(Vec3d(0.5, 0.5, 0.5), 0.2, 1.0 / 64);
   MesherOptions opt;
+  opt.kernel = SurfaceKernel::kSeed;  // a bumpy mesh to smooth (the particle kernel's is smooth)
   opt.resolution = 64;
   SurfaceMesh raw, smooth;
   Mesher(Vec3(1, 1, 1), opt).Build(x, &raw);
