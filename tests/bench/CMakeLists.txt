@@ -3,7 +3,7 @@ target_link_libraries(mpm_bench PRIVATE mpm_session mpm_scene mpm_core mpm_optio
 target_compile_definitions(mpm_bench PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 add_executable(surface_bench surface_bench.cc)
-target_link_libraries(surface_bench PRIVATE mpm_surface mpm_scene mpm_core mpm_options)
+target_link_libraries(surface_bench PRIVATE mpm_export mpm_surface mpm_scene mpm_core mpm_options)
 target_compile_definitions(surface_bench PRIVATE MPM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 if(TARGET mpm_service)
   add_executable(service_bench service_bench.cc)

@@ -1,6 +1,6 @@
-// What sdf_bench and sdf_vdb_compare share: their options, the CPU line, the seed bunny as
-// scenes/seed.json places it, the 1M sample points near a surface and the per-query timing, so
-// that both programs measure the same inputs the same way.
+// What sdf_bench and sdf_vdb_compare share: their options, the CPU line (bench_common.h), the
+// seed bunny as scenes/seed.json places it, the 1M sample points near a surface and the
+// per-query timing, so that both programs measure the same inputs the same way.
 #pragma once
 
 #include <omp.h>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "base/status.h"
+#include "bench_common.h"
 #include "geometry/mesh_loader.h"
 #include "geometry/tri_mesh.h"
 
@@ -55,19 +56,8 @@ inline bool ParseOptions(int argc, char** argv, const char* program, Options* op
   return true;
 }
 
-inline double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
-
-// "cpu: <lscpu's model name>".
-inline void PrintCpuModel() {
-  FILE* f = popen("lscpu 2>/dev/null", "r");
-  char line[512];
-  while (f != nullptr && std::fgets(line, sizeof line, f) != nullptr)
-    if (std::strncmp(line, "Model name:", 11) == 0) std::printf("cpu: %s", line + 11 + std::strspn(line + 11, " "));
-  if (f != nullptr) pclose(f);
-}
+using bench::Median;
+using bench::PrintCpuModel;
 
 // bunny.obj from `mesh_dir`, placed as scenes/seed.json places it ("translation": (0.5, 0.2,
 // 0.5), "scale": 1.5).

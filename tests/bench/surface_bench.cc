@@ -8,10 +8,14 @@
 //   seed-late  the same after --seed-frames frames of simulation (default 60)
 //   ball       ~560k particles (radius 0.2 at the centre of the unit cube, lattice spacing
 //              1/256), one mesh at 256^3
-// Usage: surface_bench [--scenario seed|seed-late|ball|all] [--reps N] [--threads 1,2]
+//   export     not meshing but writing: a radius 0.36 lattice ball (3.3M particles) meshed
+//              once at 256^3 (~164k vertices, ~328k triangles), then EncodeMesh to OBJ, PLY
+//              and GLB: median / min ms over --reps encodes (after 1 warm-up) and the bytes
+// Usage: surface_bench [--scenario seed|seed-late|ball|export|all] [--reps N] [--threads 1,2]
 //                      [--smoothing N] [--mesh-path DIR] [--scenes DIR] [--seed-frames N]
 // Meshes are looked up as mpm_bench does (--mesh-path, $MPM_MESH_PATH, ../shared/meshes);
-// $MPM_MESH_DIR is added to the path. Never asserts time; compare figures from one run.
+// $MPM_MESH_DIR is added to the path. The first line is the CPU model. Never asserts time;
+// compare figures from one run.
 #include <omp.h>
 
 #include <time.h>
@@ -23,7 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_common.h"
 #include "core/solver.h"
+#include "export/mesh_export.h"
 #include "scene/scene_builder.h"
 #include "scene/scene_json.h"
 #include "surface/mesher.h"
@@ -48,10 +54,7 @@ double CpuSeconds() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
+using mpm::bench::Median;
 
 struct Input {
   mpm::Vec3 extent;
@@ -127,6 +130,51 @@ bool LoadSeed(const Options& opt, int frames, Input* in) {
   return true;
 }
 
+// Particles on the lattice of `spacing` inside a ball of `radius` at the centre of the unit
+// cube, meshed at `resolution`^3.
+Input LatticeBall(double radius, double spacing, int resolution, const Options& opt) {
+  Input in;
+  in.extent = mpm::Vec3(1, 1, 1);
+  in.mesher.resolution = resolution;
+  in.mesher.smoothing_iterations = opt.smoothing;
+  const int n = static_cast<int>(radius / spacing);
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k)
+        if ((i * i + j * j + k * k) * spacing * spacing <= radius * radius)
+          in.x.push_back(mpm::Vec3(mpm::Real(0.5 + i * spacing), mpm::Real(0.5 + j * spacing),
+                                   mpm::Real(0.5 + k * spacing)));
+  in.names = {"ball"};
+  return in;
+}
+
+// The export scenario: one mesh of `in`, encoded in every format --reps times on this thread.
+void RunExport(const Input& in, const Options& opt) {
+  mpm::Mesher mesher(in.extent, in.mesher);
+  mpm::SurfaceMesh mesh;
+  mesher.Build(in.x, &mesh);
+  std::printf("export    particles=%zu vertices=%zu triangles=%zu\n", in.x.size(),
+              mesh.vertices.size(), mesh.triangles.size());
+  for (mpm::MeshFormat format : {mpm::MeshFormat::kObj, mpm::MeshFormat::kPly, mpm::MeshFormat::kGlb}) {
+    std::string bytes;
+    std::vector<double> ms;
+    for (int r = 0; r < opt.reps + 1; ++r) {
+      const double t0 = omp_get_wtime();
+      const mpm::Status s = mpm::EncodeMesh(mesh, format, "ball", "fluid", &bytes);
+      const double t = omp_get_wtime() - t0;
+      if (!s.ok()) {
+        std::fprintf(stderr, "surface_bench: %s\n", s.ToString().c_str());
+        std::exit(1);
+      }
+      if (r > 0) ms.push_back(t * 1e3);  // the first: warm-up
+    }
+    std::printf("    %-4s median %.3f ms  min %.3f ms  bytes=%zu  (reps=%d)\n",
+                std::string(mpm::MeshFormatName(format)).c_str(), Median(ms),
+                *std::min_element(ms.begin(), ms.end()), bytes.size(), opt.reps);
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,6 +204,7 @@ int main(int argc, char** argv) {
     }
   }
   if (const char* dir = std::getenv("MPM_MESH_DIR")) opt.mesh_path.push_back(dir);
+  mpm::bench::PrintCpuModel();
   auto wants = [&](const char* name) { return opt.scenario == "all" || opt.scenario == name; };
   int rc = 0;
   if (wants("seed")) {
@@ -166,21 +215,7 @@ int main(int argc, char** argv) {
     Input in;
     if (LoadSeed(opt, opt.seed_frames, &in)) Run("seed-late", in, opt); else rc = 1;
   }
-  if (wants("ball")) {
-    Input in;
-    in.extent = mpm::Vec3(1, 1, 1);
-    in.mesher.resolution = 256;
-    in.mesher.smoothing_iterations = opt.smoothing;
-    const double spacing = 1.0 / 256, radius = 0.2;
-    const int n = static_cast<int>(radius / spacing);
-    for (int i = -n; i <= n; ++i)
-      for (int j = -n; j <= n; ++j)
-        for (int k = -n; k <= n; ++k)
-          if ((i * i + j * j + k * k) * spacing * spacing <= radius * radius)
-            in.x.push_back(mpm::Vec3(mpm::Real(0.5 + i * spacing), mpm::Real(0.5 + j * spacing),
-                                     mpm::Real(0.5 + k * spacing)));
-    in.names = {"ball"};
-    Run("ball", in, opt);
-  }
+  if (wants("ball")) Run("ball", LatticeBall(0.2, 1.0 / 256, 256, opt), opt);
+  if (wants("export")) RunExport(LatticeBall(0.36, 1.0 / 256, 256, opt), opt);
   return rc;
 }
