@@ -10,7 +10,8 @@
 //              1/256), one mesh at 256^3
 //   export     not meshing but writing: a radius 0.36 lattice ball (3.3M particles) meshed
 //              once at 256^3 (~164k vertices, ~328k triangles), then EncodeMesh to OBJ, PLY
-//              and GLB: median / min ms over --reps encodes (after 1 warm-up) and the bytes
+//              and GLB: median / min ms over --reps encodes (after 1 warm-up; each into a new
+//              string, as WriteMesh does) and the bytes
 // Usage: surface_bench [--scenario seed|seed-late|ball|export|all] [--reps N] [--threads 1,2]
 //                      [--smoothing N] [--mesh-path DIR] [--scenes DIR] [--seed-frames N]
 // Meshes are looked up as mpm_bench does (--mesh-path, $MPM_MESH_PATH, ../shared/meshes);
@@ -159,6 +160,7 @@ void RunExport(const Input& in, const Options& opt) {
     std::string bytes;
     std::vector<double> ms;
     for (int r = 0; r < opt.reps + 1; ++r) {
+      bytes = std::string();  // a new string each time, as WriteMesh has
       const double t0 = omp_get_wtime();
       const mpm::Status s = mpm::EncodeMesh(mesh, format, "ball", "fluid", &bytes);
       const double t = omp_get_wtime() - t0;
