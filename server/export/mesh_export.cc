@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/atomic_file.h"
+#include "export/obj_writer.h"
 
 namespace mpm {
 namespace {
@@ -24,15 +25,8 @@ namespace {
 // assimp's names hold at most MAXLEN - 1 bytes.
 constexpr std::size_t kMaxName = 1000;
 
-// The assimp exporter of each format.
-const char* ExportId(MeshFormat format) {
-  switch (format) {
-    case MeshFormat::kObj: return "obj";
-    case MeshFormat::kPly: return "plyb";
-    case MeshFormat::kGlb: return "glb2";
-  }
-  return "";
-}
+// The assimp exporter of PLY and GLB (OBJ is ours: obj_writer.h).
+const char* ExportId(MeshFormat format) { return format == MeshFormat::kPly ? "plyb" : "glb2"; }
 
 // `name` with whitespace and control bytes replaced by '_', cut to kMaxName; `fallback` if empty.
 std::string CleanName(std::string_view name, std::string_view fallback) {
@@ -62,8 +56,9 @@ std::vector<Eigen::Vector3f> VertexNormals(const SurfaceMesh& mesh) {
 }
 
 // One node (the object) holding one mesh with one material. The scene owns everything.
-std::unique_ptr<aiScene> BuildScene(const SurfaceMesh& mesh, const std::string& object,
-                                    const std::string& material) {
+std::unique_ptr<aiScene> BuildScene(const SurfaceMesh& mesh,
+                                    const std::vector<Eigen::Vector3f>& normals,
+                                    const std::string& object, const std::string& material) {
   auto scene = std::make_unique<aiScene>();
   scene->mRootNode = new aiNode(object);
   scene->mMaterials = new aiMaterial*[1]();
@@ -81,9 +76,6 @@ std::unique_ptr<aiScene> BuildScene(const SurfaceMesh& mesh, const std::string& 
   out->mMaterialIndex = 0;
   out->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
 
-  const std::vector<Eigen::Vector3f> computed =
-      mesh.normals.empty() ? VertexNormals(mesh) : std::vector<Eigen::Vector3f>();
-  const std::vector<Eigen::Vector3f>& normals = mesh.normals.empty() ? computed : mesh.normals;
   const unsigned v_count = static_cast<unsigned>(mesh.vertices.size());
   out->mVertices = new aiVector3D[v_count];
   out->mNormals = new aiVector3D[v_count];
@@ -106,12 +98,7 @@ std::unique_ptr<aiScene> BuildScene(const SurfaceMesh& mesh, const std::string& 
   return scene;
 }
 
-// The files of a mesh without triangles (see the header).
-std::string EmptyObj(const std::string& object, const std::string& material) {
-  return "# mpm-service: object without a surface in this frame\ng " + object + "\nusemtl " +
-         material + "\n";
-}
-
+// The files of a mesh without triangles (see the header; OBJ's: obj_writer.h).
 std::string EmptyPly() {
   return "ply\n"
          "format binary_little_endian 1.0\n"
@@ -144,14 +131,6 @@ std::string EmptyGlb(const std::string& object, const std::string& material) {
   AppendU32(static_cast<std::uint32_t>(json.size()), &glb);
   glb += "JSON";
   return glb + json;
-}
-
-// Removes the `mtllib` line assimp writes for the .mtl blob we do not write.
-void DropMtllib(std::string* obj) {
-  const std::size_t at = obj->find("\nmtllib ");
-  if (at == std::string::npos) return;
-  const std::size_t end = obj->find('\n', at + 1);
-  obj->erase(at + 1, end == std::string::npos ? std::string::npos : end - at);
 }
 
 std::string Lower(std::string_view s) {
@@ -218,18 +197,22 @@ Status EncodeMesh(const SurfaceMesh& mesh, MeshFormat format, std::string_view o
   if (Status s = CheckSurfaceMesh(mesh); !s.ok()) return s;
   const std::string object = CleanName(object_name, "object");
   const std::string material = CleanName(material_name, object);
-  if (mesh.triangles.empty()) {
-    switch (format) {
-      case MeshFormat::kObj: *bytes = EmptyObj(object, material); break;
-      case MeshFormat::kPly: *bytes = EmptyPly(); break;
-      case MeshFormat::kGlb: *bytes = EmptyGlb(object, material); break;
-    }
+  if (mesh.triangles.empty() && format != MeshFormat::kObj) {
+    *bytes = format == MeshFormat::kPly ? EmptyPly() : EmptyGlb(object, material);
     return Status::Ok();
   }
   const std::string what = std::string("cannot export ") + std::string(MeshFormatName(format)) +
                            " mesh of \"" + object + "\"";
   try {
-    const std::unique_ptr<aiScene> scene = BuildScene(mesh, object, material);
+    const std::vector<Eigen::Vector3f> computed =
+        mesh.normals.empty() && !mesh.triangles.empty() ? VertexNormals(mesh)
+                                                         : std::vector<Eigen::Vector3f>();
+    const std::vector<Eigen::Vector3f>& normals = mesh.normals.empty() ? computed : mesh.normals;
+    if (format == MeshFormat::kObj) {
+      WriteObj(mesh.vertices, normals, mesh.triangles, object, material, bytes);
+      return Status::Ok();
+    }
+    const std::unique_ptr<aiScene> scene = BuildScene(mesh, normals, object, material);
     Assimp::Exporter exporter;
     const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), ExportId(format), 0);
     if (blob == nullptr) {
@@ -237,7 +220,6 @@ Status EncodeMesh(const SurfaceMesh& mesh, MeshFormat format, std::string_view o
       return InternalError(what + ": assimp: " +
                            (error != nullptr && *error != '\0' ? error : "unknown error"));
     }
-    // The first blob is the file; OBJ's second one is the .mtl, not written (see the header).
     bytes->assign(static_cast<const char*>(blob->data), blob->size);
   } catch (const std::bad_alloc&) {
     bytes->clear();
@@ -246,7 +228,6 @@ Status EncodeMesh(const SurfaceMesh& mesh, MeshFormat format, std::string_view o
     bytes->clear();
     return InternalError(what + ": " + e.what());
   }
-  if (format == MeshFormat::kObj) DropMtllib(bytes);
   return Status::Ok();
 }
 

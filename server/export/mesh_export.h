@@ -1,13 +1,17 @@
-// Surface meshes out through assimp's exporters: OBJ, binary PLY and glTF 2.0 binary (GLB),
-// one mesh per file, for one object in one frame (file names: export_names.h). assimp stays
-// inside mesh_export.cc.
+// Surface meshes out as OBJ (our own writer, obj_writer.h), binary PLY and glTF 2.0 binary (GLB)
+// (assimp's exporters), one mesh per file, for one object in one frame (file names:
+// export_names.h). assimp stays inside mesh_export.cc.
 //
 // What each format holds (positions and normals are float32, the mesh's units: m):
-// - kObj (assimp "obj", text): a comment header, `v x y z` and `vn x y z` with 9 significant
-//   digits (so strtof gives back the same floats), `g <object>`, `usemtl <material>` and
-//   `f a//a b//b c//c` faces sharing indices, counter-clockwise from outside. assimp renumbers
-//   the vertices in order of first use and drops unreferenced ones. No .mtl file is written and
-//   no `mtllib` line: readers (Blender, assimp) create a plain material of that name.
+// - kObj (obj_writer.h, text, exact layout there): a comment header, `v x y z` and `vn x y z`
+//   in the shortest text that strtof reads back as the same floats (at most 9 significant
+//   digits, std::to_chars: the same bytes under any locale), `g <object>`, `usemtl <material>`
+//   and `f a//a b//b c//c` faces sharing indices, 1-based, counter-clockwise from outside.
+//   Vertices no triangle uses are left out, the others keep the mesh's order (all used: the
+//   same order as PLY and GLB). No .mtl file is written and no `mtllib` line: readers (Blender,
+//   assimp) create a plain material of that name. Our own writer: assimp's OBJ exporter took
+//   0.6 s for surface_bench's 162k-vertex ball (and merged equal normals, so its faces were
+//   `f a//b`), ours ~30 ms.
 // - kPly (assimp "plyb"): binary_little_endian 1.0, `element vertex V` with float x y z nx ny
 //   nz, `element face T` with `list uchar int vertex_index`; vertex order kept. PLY has no
 //   object or material names (the file name and the manifest carry them).
@@ -23,7 +27,8 @@
 //
 // A mesh with no triangles (an object that left the domain or has no surface this frame) still
 // gives a valid file, written by us, so that a frame sequence has no holes:
-// - OBJ: the comment, `g <object>` and `usemtl <material>`, no vertices or faces.
+// - OBJ: the comment "# mpm-service: object without a surface in this frame", `g <object>` and
+//   `usemtl <material>`, no vertices or faces.
 // - PLY: the same header as a full file with `element vertex 0` and `element face 0`.
 // - GLB: a JSON chunk only: one node named after the object without a mesh (Blender: an empty)
 //   and the material; no buffers (glTF forbids empty ones).
@@ -56,7 +61,8 @@ Status CheckSurfaceMesh(const SurfaceMesh& mesh);
 // Encodes `mesh` as one file of `format` into *bytes (replaced). `object_name` names the node
 // and the mesh; `material_name` the material (empty: the object's name). Normals: the mesh's,
 // or, when it has none, area-weighted vertex normals of its triangles. Errors: CheckSurfaceMesh's;
-// kInternal with assimp's message if the exporter fails; kResourceExhausted when out of memory.
+// kInternal with assimp's message if its exporter (PLY, GLB) fails; kResourceExhausted when out
+// of memory.
 Status EncodeMesh(const SurfaceMesh& mesh, MeshFormat format, std::string_view object_name,
                   std::string_view material_name, std::string* bytes);
 

@@ -243,8 +243,10 @@ TEST_F(CliTest, CollidersSurfacesAreWrittenByRunSubmitAndFramesMeshes) {
   ])"));
   // The box moved by v t = (-0.5 m/s) (0.04 s) in x.
   const auto v0 = ObjVertices(a.at("frame_0000_pusher.obj")), v4 = ObjVertices(a.at("frame_0004_pusher.obj"));
-  ASSERT_EQ(v0.size(), 8u);  // the OBJ writer shares positions: the 8 corners
-  ASSERT_EQ(v4.size(), 8u);
+  // The box's 24 vertices (4 per face for its flat normals, collider_surface.h), as its PLY and
+  // GLB have them: the OBJ writer keeps the mesh's vertices (obj_writer.h).
+  ASSERT_EQ(v0.size(), 24u);
+  ASSERT_EQ(v4.size(), 24u);
   for (std::size_t i = 0; i < v0.size(); ++i) {
     EXPECT_NEAR(v4[i][0], v0[i][0] - 0.02, 1e-5);
     EXPECT_NEAR(v4[i][1], v0[i][1], 1e-6);

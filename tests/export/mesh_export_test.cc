@@ -1,6 +1,7 @@
 // WriteMesh / EncodeMesh: meshes exported to OBJ, PLY and GLB read back with assimp (and with
-// our own loader) have the same counts, positions, normals and orientation; empty meshes give
-// valid files; bad meshes and unwritable targets give errors naming the path, leaving nothing.
+// our own loader) have the same counts, positions, normals and orientation; our OBJ writer's
+// exact bytes, number forms, bitwise round trip and determinism; empty meshes give valid
+// files; bad meshes and unwritable targets give errors naming the path, leaving nothing.
 #include "export/mesh_export.h"
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <locale>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -27,7 +29,9 @@
 
 #include "geometry/mesh_loader.h"
 #include "geometry/tri_mesh.h"
+#include "surface/mesher.h"
 #include "support/test_meshes.h"
+#include "surface/surface_test_util.h"
 #include "support/test_files.h"
 
 namespace mpm {
@@ -177,6 +181,65 @@ nlohmann::json GlbJson(const std::string& glb, bool expect_bin) {
   return nlohmann::json::parse(glb.substr(20, json_length));
 }
 
+// An OBJ's v and vn lines through strtof (exact), and its f lines' indices (0-based), checking
+// that every corner is "a//a" (position and normal shared).
+struct ParsedObj {
+  std::vector<Eigen::Vector3f> v, vn;
+  std::vector<std::array<std::uint32_t, 3>> f;
+};
+
+ParsedObj ParseObj(const std::string& obj) {
+  ParsedObj out;
+  std::istringstream in(obj);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string tag;
+    words >> tag;
+    if (tag == "v" || tag == "vn") {
+      std::string x, y, z;
+      words >> x >> y >> z;
+      (tag == "v" ? out.v : out.vn)
+          .emplace_back(std::strtof(x.c_str(), nullptr), std::strtof(y.c_str(), nullptr),
+                        std::strtof(z.c_str(), nullptr));
+    } else if (tag == "f") {
+      std::array<std::uint32_t, 3> face{};
+      int corners = 0;
+      for (std::string corner; words >> corner; ++corners) {
+        const std::size_t slashes = corner.find("//");
+        EXPECT_NE(slashes, std::string::npos) << line;
+        if (slashes == std::string::npos) continue;
+        EXPECT_EQ(corner.substr(0, slashes), corner.substr(slashes + 2)) << line;
+        const int index = std::stoi(corner.substr(0, slashes));
+        EXPECT_GE(index, 1) << line;
+        if (corners < 3) face[corners] = static_cast<std::uint32_t>(index - 1);
+      }
+      EXPECT_EQ(corners, 3) << line;
+      out.f.push_back(face);
+    }
+  }
+  return out;
+}
+
+bool SameBits(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(float) * 3) == 0;
+}
+
+bool SameBits(const aiVector3D& a, const Eigen::Vector3f& b) {
+  return SameBits(Eigen::Vector3f(a.x, a.y, a.z), b);
+}
+
+// A ball of lattice particles meshed as the service meshes them (unit normals from the density
+// gradient, coordinates in (0, 1)): ~3k vertices.
+SurfaceMesh MesherBall() {
+  MesherOptions options;
+  options.resolution = 64;
+  Mesher mesher(Vec3(1, 1, 1), options);
+  SurfaceMesh mesh;
+  EXPECT_TRUE(mesher.Build(testing::LatticeBall(Vec3d(0.5, 0.5, 0.5), 0.3, 1.0 / 64), &mesh).ok());
+  return mesh;
+}
+
 class MeshExportTest : public ::testing::Test {
  protected:
 
@@ -255,45 +318,126 @@ TEST_F(MeshExportTest, ObjTextHasSharedIndicesNormalsExactFloatsAndNoMtllib) {
   EXPECT_THAT(obj, Not(HasSubstr("mtllib")));
   EXPECT_THAT(obj, HasSubstr("\ng bunny\n"));
   EXPECT_THAT(obj, HasSubstr("\nusemtl fluid\n"));
-  std::istringstream in(obj);
-  std::string line;
-  std::vector<Eigen::Vector3f> v, vn;
-  int faces = 0;
-  while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string tag;
-    words >> tag;
-    if (tag == "v" || tag == "vn") {
-      std::string x, y, z;
-      words >> x >> y >> z;
-      (tag == "v" ? v : vn).emplace_back(std::strtof(x.c_str(), nullptr), std::strtof(y.c_str(), nullptr),
-                                         std::strtof(z.c_str(), nullptr));
-    } else if (tag == "f") {
-      // "f a//a b//b c//c": position and normal indices are the same (shared, 1-based).
-      std::string corner;
-      int corners = 0;
-      while (words >> corner) {
-        const std::size_t slashes = corner.find("//");
-        ASSERT_NE(slashes, std::string::npos) << line;
-        EXPECT_EQ(corner.substr(0, slashes), corner.substr(slashes + 2)) << line;
-        const int index = std::stoi(corner.substr(0, slashes));
-        EXPECT_GE(index, 1);
-        EXPECT_LE(index, 8);
-        ++corners;
+  // "f a//a b//b c//c": position and normal indices are the same (shared, 1-based).
+  const ParsedObj parsed = ParseObj(obj);
+  ASSERT_EQ(parsed.v.size(), 8u) << "one v per shared vertex";
+  ASSERT_EQ(parsed.vn.size(), 8u);
+  // Every vertex is used: the mesh's order, the same triangles; strtof of the text gives back
+  // every original float exactly.
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_TRUE(SameBits(parsed.v[i], cube.vertices[i])) << i << ": " << parsed.v[i].transpose();
+    EXPECT_TRUE(SameBits(parsed.vn[i], cube.normals[i])) << i << ": " << parsed.vn[i].transpose();
+  }
+  EXPECT_EQ(parsed.f, cube.triangles);
+}
+
+// The whole file of a tetrahedron, byte for byte (obj_writer.h): vertex 1 is used by no
+// triangle, so it is left out and the others are numbered 1-4 in the mesh's order.
+TEST_F(MeshExportTest, ObjBytesOfATetrahedron) {
+  SurfaceMesh tetra;
+  tetra.vertices = {{0.1f, -0.2f, 0.3f}, {7, 8, 9}, {1.5f, -0.2f, 0.3f}, {0.1f, 1.25f, 0.3f},
+                    {0.1f, -0.2f, 2.000001f}};
+  tetra.normals = {{-0.57735026f, -0.57735026f, -0.57735026f}, {0, 0, 1}, {1, 1e-5f, -0.0f},
+                   {3e-7f, 1, 0}, {0, 0, 1}};
+  tetra.triangles = {{0, 3, 2}, {0, 2, 4}, {0, 4, 3}, {2, 3, 4}};
+  std::string obj;
+  ASSERT_TRUE(EncodeMesh(tetra, MeshFormat::kObj, "tetra", "jelly", &obj).ok());
+  EXPECT_EQ(obj,
+            "# mpm-service mesh: 4 vertices, 4 triangles\n"
+            "v 0.1 -0.2 0.3\n"
+            "v 1.5 -0.2 0.3\n"
+            "v 0.1 1.25 0.3\n"
+            "v 0.1 -0.2 2.000001\n"
+            "vn -0.57735026 -0.57735026 -0.57735026\n"
+            "vn 1 0.00001 -0\n"
+            "vn 3e-07 1 0\n"
+            "vn 0 0 1\n"
+            "g tetra\n"
+            "usemtl jelly\n"
+            "f 1//1 3//3 2//2\n"
+            "f 1//1 2//2 4//4\n"
+            "f 1//1 4//4 3//3\n"
+            "f 2//2 3//3 4//4\n");
+}
+
+// Fixed notation from 1e-6 to 1e7, outside the shorter of fixed and exponent; the shortest
+// digits either way, and strtof gives every float back.
+TEST_F(MeshExportTest, ObjNumberForms) {
+  SurfaceMesh mesh;
+  mesh.vertices = {{1e-6f, 9.99999e-7f, 1234567.2f},
+                   {1e7f, -9999999.0f, 123456789.0f},
+                   {std::numeric_limits<float>::min(), -std::numeric_limits<float>::max(),
+                    std::numeric_limits<float>::denorm_min()},
+                   {0.333333343f, -0.00012345678f, 0.0001f}};
+  mesh.normals.assign(4, Eigen::Vector3f(0, 0, 1));
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  std::string obj;
+  ASSERT_TRUE(EncodeMesh(mesh, MeshFormat::kObj, "numbers", "", &obj).ok());
+  EXPECT_THAT(obj, HasSubstr("\nv 0.000001 9.99999e-07 1234567.2\n"
+                             "v 1e+07 -9999999 123456792\n"
+                             "v 1.1754944e-38 -3.4028235e+38 1e-45\n"
+                             "v 0.33333334 -0.00012345678 0.0001\n"));
+  const ParsedObj parsed = ParseObj(obj);
+  ASSERT_EQ(parsed.v.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_TRUE(SameBits(parsed.v[i], mesh.vertices[i])) << i << ": " << parsed.v[i].transpose();
+}
+
+// assimp's importer reads our OBJ back bitwise: every corner of every face has the original
+// position and normal, faces in order, corners in order (so the same orientation). Meshes in
+// (-1, 1), where assimp's float parsing is exact (obj_writer.h): the mesher's own output and
+// an icosphere with unit normals.
+TEST_F(MeshExportTest, ObjReadsBackThroughAssimpBitwise) {
+  const SurfaceMesh ball = MesherBall();
+  const SurfaceMesh sphere =
+      ToSurface(testing::Icosphere(Vec3d(0.1, -0.25, 0.3), 0.6, 3), Vec3d(0.1, -0.25, 0.3));
+  ASSERT_GT(ball.vertices.size(), 1000u);
+  ASSERT_EQ(ball.normals.size(), ball.vertices.size());
+  for (const SurfaceMesh* mesh : {&ball, &sphere}) {
+    std::string obj;
+    ASSERT_TRUE(EncodeMesh(*mesh, MeshFormat::kObj, "ball", "fluid", &obj).ok());
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFileFromMemory(obj.data(), obj.size(), 0, "obj");
+    ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+    ASSERT_EQ(scene->mNumMeshes, 1u);
+    const aiMesh& in = *scene->mMeshes[0];
+    ASSERT_EQ(in.mNumFaces, mesh->triangles.size());
+    ASSERT_NE(in.mNormals, nullptr);
+    std::size_t positions = 0, normals = 0;
+    for (unsigned f = 0; f < in.mNumFaces; ++f) {
+      ASSERT_EQ(in.mFaces[f].mNumIndices, 3u);
+      for (int c = 0; c < 3; ++c) {
+        const unsigned read = in.mFaces[f].mIndices[c];
+        const std::uint32_t original = mesh->triangles[f][c];
+        positions += !SameBits(in.mVertices[read], mesh->vertices[original]);
+        normals += !SameBits(in.mNormals[read], mesh->normals[original]);
       }
-      EXPECT_EQ(corners, 3) << line;
-      ++faces;
     }
+    EXPECT_EQ(positions, 0u) << "corners whose position changed, of " << 3 * in.mNumFaces;
+    EXPECT_EQ(normals, 0u) << "corners whose normal changed, of " << 3 * in.mNumFaces;
   }
-  EXPECT_EQ(faces, 12);
-  ASSERT_EQ(v.size(), 8u) << "one v per shared vertex";
-  ASSERT_EQ(vn.size(), 8u);
-  // strtof of the text gives back every original float exactly (9 significant digits).
-  for (const Eigen::Vector3f& p : v) {
-    bool exact = false;
-    for (const Eigen::Vector3f& q : cube.vertices) exact |= std::memcmp(p.data(), q.data(), 12) == 0;
-    EXPECT_TRUE(exact) << p.transpose();
-  }
+}
+
+// A global C++ locale with a decimal comma (what a stream-based writer would pick up) changes
+// nothing; encoding twice gives the same bytes.
+struct DecimalComma : std::numpunct<char> {
+  char do_decimal_point() const override { return ','; }
+  char do_thousands_sep() const override { return '.'; }
+  std::string do_grouping() const override { return "\3"; }
+};
+
+TEST_F(MeshExportTest, ObjIsDeterministicAndLocaleIndependent) {
+  const SurfaceMesh ball = MesherBall();
+  std::string first, second, comma;
+  ASSERT_TRUE(EncodeMesh(ball, MeshFormat::kObj, "ball", "fluid", &first).ok());
+  ASSERT_TRUE(EncodeMesh(ball, MeshFormat::kObj, "ball", "fluid", &second).ok());
+  EXPECT_TRUE(first == second) << "two encodes differ";
+  const std::locale previous = std::locale::global(std::locale(std::locale::classic(), new DecimalComma));
+  const Status s = EncodeMesh(ball, MeshFormat::kObj, "ball", "fluid", &comma);
+  std::locale::global(previous);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_TRUE(first == comma) << "the global locale changed the bytes";
+  EXPECT_EQ(first.find(',', first.find('\n')), std::string::npos) << "a comma after the comment";
 }
 
 TEST_F(MeshExportTest, PlyAndGlbLayouts) {
@@ -341,6 +485,9 @@ TEST_F(MeshExportTest, NamesKeepObjectAndMaterialAndAreCleaned) {
     EXPECT_TRUE(HasMaterialNamed(*scene, "snow_ball_v_9_9_9")) << path;
     EXPECT_EQ(scene->mMeshes[0]->mNumVertices, 8u) << "the newline did not start a statement";
   }
+  std::string obj;
+  ASSERT_TRUE(EncodeMesh(cube, MeshFormat::kObj, " snow\tball ", "wet\x7f snow\r", &obj).ok());
+  EXPECT_THAT(obj, HasSubstr("\ng _snow_ball_\nusemtl wet__snow_\nf "));
 }
 
 TEST_F(MeshExportTest, MissingNormalsAreComputedOutward) {
@@ -422,6 +569,12 @@ TEST_F(MeshExportTest, BadMeshesAreRefusedAndNothingIsWritten) {
   mesh.vertices[3].y() = std::numeric_limits<float>::quiet_NaN();
   std::string bytes = "old";
   s = EncodeMesh(mesh, MeshFormat::kPly, "bunny", "", &bytes);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("vertex 3 has a non-finite coordinate"));
+  EXPECT_TRUE(bytes.empty());
+  mesh.vertices[3].y() = -std::numeric_limits<float>::infinity();
+  bytes = "old";
+  s = EncodeMesh(mesh, MeshFormat::kObj, "bunny", "", &bytes);
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(s.message(), HasSubstr("vertex 3 has a non-finite coordinate"));
   EXPECT_TRUE(bytes.empty());

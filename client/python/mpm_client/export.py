@@ -194,8 +194,9 @@ def encode_obj(mesh, object_name="object", material=None):
 
     `v` and `vn` lines with 9 significant digits (they read back as the same float32), then
     `g <object>`, `usemtl <material>` and `f a//a b//b c//c` faces (1-based, counter-clockwise
-    from outside). No .mtl file. Whitespace in names becomes '_'. Not byte-identical to
-    assimp's exporter (which renumbers vertices), but the same mesh.
+    from outside). No .mtl file. Whitespace in names becomes '_'. The layout of mpmctl's writer
+    (server/export/obj_writer.h) but not byte-identical to it: that one writes the shortest
+    text of each float and leaves out vertices no triangle uses; the same mesh.
     """
     obj = _clean_name(object_name, "object")
     mat = _clean_name(material, obj)
