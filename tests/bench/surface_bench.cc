@@ -10,8 +10,8 @@
 //              1/256), one mesh at 256^3
 //   export     not meshing but writing: a radius 0.36 lattice ball (3.3M particles) meshed
 //              once at 256^3 (~164k vertices, ~328k triangles), then EncodeMesh to OBJ, PLY
-//              and GLB: median / min ms over --reps encodes (after 1 warm-up; each into a new
-//              string, as WriteMesh does) and the bytes
+//              and GLB: median / min ms and median CPU ms over --reps encodes (after 1
+//              warm-up; each into a new string, as WriteMesh does) and the bytes
 // Usage: surface_bench [--scenario seed|seed-late|ball|export|all] [--reps N] [--threads 1,2]
 //                      [--smoothing N] [--mesh-path DIR] [--scenes DIR] [--seed-frames N]
 // Meshes are looked up as mpm_bench does (--mesh-path, $MPM_MESH_PATH, ../shared/meshes);
@@ -158,21 +158,23 @@ void RunExport(const Input& in, const Options& opt) {
               mesh.vertices.size(), mesh.triangles.size());
   for (mpm::MeshFormat format : {mpm::MeshFormat::kObj, mpm::MeshFormat::kPly, mpm::MeshFormat::kGlb}) {
     std::string bytes;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     for (int r = 0; r < opt.reps + 1; ++r) {
       bytes = std::string();  // a new string each time, as WriteMesh has
-      const double t0 = omp_get_wtime();
+      const double t0 = omp_get_wtime(), c0 = CpuSeconds();
       const mpm::Status s = mpm::EncodeMesh(mesh, format, "ball", "fluid", &bytes);
-      const double t = omp_get_wtime() - t0;
+      const double t = omp_get_wtime() - t0, c = CpuSeconds() - c0;
       if (!s.ok()) {
         std::fprintf(stderr, "surface_bench: %s\n", s.ToString().c_str());
         std::exit(1);
       }
-      if (r > 0) ms.push_back(t * 1e3);  // the first: warm-up
+      if (r == 0) continue;  // warm-up
+      ms.push_back(t * 1e3);
+      cpu.push_back(c * 1e3);
     }
-    std::printf("    %-4s median %.3f ms  min %.3f ms  bytes=%zu  (reps=%d)\n",
+    std::printf("    %-4s median %.3f ms  min %.3f ms  cpu %.3f ms  bytes=%zu  (reps=%d)\n",
                 std::string(mpm::MeshFormatName(format)).c_str(), Median(ms),
-                *std::min_element(ms.begin(), ms.end()), bytes.size(), opt.reps);
+                *std::min_element(ms.begin(), ms.end()), Median(cpu), bytes.size(), opt.reps);
     std::fflush(stdout);
   }
 }
