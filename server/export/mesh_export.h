@@ -10,8 +10,8 @@
 //   Vertices no triangle uses are left out, the others keep the mesh's order (all used: the
 //   same order as PLY and GLB). No .mtl file is written and no `mtllib` line: readers (Blender,
 //   assimp) create a plain material of that name. Our own writer: assimp's OBJ exporter took
-//   0.6 s for surface_bench's 162k-vertex ball (and merged equal normals, so its faces were
-//   `f a//b`), ours ~30 ms.
+//   0.45 s of CPU for surface_bench's 162k-vertex export ball (and merged equal normals, so
+//   its faces were `f a//b`), ours 35 ms.
 // - kPly (assimp "plyb"): binary_little_endian 1.0, `element vertex V` with float x y z nx ny
 //   nz, `element face T` with `list uchar int vertex_index`; vertex order kept. PLY has no
 //   object or material names (the file name and the manifest carry them).
