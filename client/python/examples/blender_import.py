@@ -15,7 +15,9 @@ simulation's frame indices; the scene's fps follows the manifest's frame_duratio
 
 --render FRAME renders that frame with Cycles on the CPU, denoising off, to --output (default
 DIR/render_<FRAME>.png), with a camera and a sun light added to frame the meshes.
-Needs only Blender's bundled Python and numpy; nothing from mpm_client.
+Needs only Blender's bundled Python and numpy; nothing from mpm_client. blender_render.py
+(beside it) imports it as a module (import_sequence(folder, only=frames)) to render frames to
+PNGs with a floor, the domain box, camera and lights.
 """
 
 import argparse
@@ -132,7 +134,10 @@ def key_visibility(ob, first_visible, end_visible, scene_start):
                 kp.interpolation = "CONSTANT"
 
 
-def import_sequence(folder):
+def import_sequence(folder, only=None):
+    """Import the folder's OBJ meshes; `only` (frame indices) restricts them to those frames,
+    each then shown until the next imported one. Returns (manifest, meshes imported,
+    objects and colliders, (lo, hi) bounds of the imported meshes in Blender coordinates)."""
     with open(os.path.join(folder, "manifest.json"), "r", encoding="utf-8") as f:
         manifest = json.load(f)
     scene = bpy.context.scene
@@ -158,7 +163,7 @@ def import_sequence(folder):
     for fr in frames:
         for file in fr["files"]:
             if (file["kind"] in ("mesh", "collider") and file["format"] == "obj"
-                    and file["object"] in per_object):
+                    and file["object"] in per_object and (only is None or fr["index"] in only)):
                 per_object[file["object"]].append((fr["index"], file["path"]))
 
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
