@@ -1,5 +1,6 @@
 """The examples run against the test daemon: quickstart prints per-object statistics,
-plot_frames writes PNGs, blender_import loads an mpmctl mesh export (skipped without blender)."""
+plot_frames writes PNGs, blender_import loads an mpmctl mesh export and blender_render renders
+frames of it (both skipped without blender)."""
 
 import json
 import os
@@ -55,7 +56,8 @@ def test_plot_frames(daemon, scene_file, tmp_path):
         assert data.startswith(PNG) and len(data) > 10_000
 
 
-def test_blender_import(daemon, client, tmp_path):
+def blender_and_export(daemon, client, tmp_path):
+    """The blender binary (skips without it) and an mpmctl mesh export of a 3-frame session."""
     blender = shutil.which("blender")
     if blender is None:
         pytest.skip("blender is not installed (apt-get install --no-install-recommends blender)")
@@ -64,6 +66,11 @@ def test_blender_import(daemon, client, tmp_path):
     out = tmp_path / "export"
     r = run_mpmctl("--server", daemon.address, "frames", s.id, "--out", str(out), "--meshes")
     assert r.returncode == 0, r.stderr
+    return blender, out
+
+
+def test_blender_import(daemon, client, tmp_path):
+    blender, out = blender_and_export(daemon, client, tmp_path)
     png, blend = tmp_path / "render.png", tmp_path / "seq.blend"
     r = subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
                         os.path.join(EXAMPLES, "blender_import.py"), "--", str(out), "--render", "2",
@@ -78,3 +85,21 @@ def test_blender_import(daemon, client, tmp_path):
     r = subprocess.run([blender, "-b", str(blend), "--python-exit-code", "1", "--python-expr", expr],
                        capture_output=True, text=True, timeout=60)
     assert "VISIBLE ['fluid_box_0002', 'jelly_0002']" in r.stdout, r.stdout[-2000:]
+
+
+def test_blender_render(daemon, client, tmp_path):
+    blender, out = blender_and_export(daemon, client, tmp_path)
+    pngs = tmp_path / "pngs"
+    r = subprocess.run([os.path.join(REPO, "scripts", "render.sh"), str(out), "1", "3",
+                        "--png-dir", str(pngs), "--prefix", "small-", "--samples", "4",
+                        "--resolution", "160", "90"],
+                       capture_output=True, text=True, timeout=180, env=dict(os.environ, BLENDER=blender))
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "blender_render: 4 meshes of 2 objects for frames 1 3" in r.stdout
+    assert sorted(os.listdir(pngs)) == ["small-0001.png", "small-0003.png"]
+    for name in os.listdir(pngs):
+        assert (pngs / name).read_bytes().startswith(PNG)
+    r = subprocess.run([os.path.join(REPO, "scripts", "render.sh"), str(out), "9",
+                        "--png-dir", str(pngs)], capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, BLENDER=blender))
+    assert r.returncode != 0 and "no OBJ meshes for frame(s) 9" in r.stdout + r.stderr
