@@ -20,7 +20,9 @@ FrameBuilder::FrameBuilder(const SceneSetup& scene)
   if (output_.meshing) {
     MesherOptions options;
     options.resolution = output_.mesh_resolution;
-    options.kernel = output_.seed_kernel ? SurfaceKernel::kSeed : SurfaceKernel::kParticles;
+    options.kernel = output_.kernel == OutputSettings::Kernel::kSeed          ? SurfaceKernel::kSeed
+                     : output_.kernel == OutputSettings::Kernel::kAnisotropic ? SurfaceKernel::kAnisotropic
+                                                                              : SurfaceKernel::kParticles;
     options.radius = output_.surface_radius;
     options.iso = output_.surface_iso;
     options.iso_level = output_.iso_level;

@@ -154,11 +154,20 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
     // The particle kernel: a field per object at node spacing a = radius * spacing, and the
     // mesh grid's field reaching 3.5 a beyond the particles (surface/mesher.h).
     const v1::Output::Surface& surface = scene.output().surface();
-    const bool particle_kernel = surface.kernel() != v1::Output::Surface::SEED;
+    const bool particle_kernel = surface.kernel() != v1::Output::Surface::SEED &&
+                                 surface.kernel() != v1::Output::Surface::ANISOTROPIC;
     const double radius = surface.has_radius() ? surface.radius() : defaults::kSurfaceRadius;
     std::uint64_t blocks = 0, kernel_bytes = 0;
     for (const ObjectEstimate& e : estimate->objects) {
       Eigen::AlignedBox3d bounds = e.bounds;
+      if (surface.kernel() == v1::Output::Surface::ANISOTROPIC && e.spacing > 0) {
+        // The mesh grid's field over the ellipsoids' reach (at most R * 2^(2/3)), and per
+        // particle its kernel (40 bytes), its copy (12), its grid cell (4) and up to 8 block
+        // list entries (32).
+        bounds.min().array() -= 1.6 * radius * e.spacing;
+        bounds.max().array() += 1.6 * radius * e.spacing;
+        kernel_bytes += e.particles * 88;
+      }
       if (particle_kernel && e.spacing > 0) {
         const double a = radius * e.spacing;
         Vec3i table;

@@ -279,7 +279,11 @@ Status SceneBuilder::Plan() {
   plan_.output.meshing = out.meshing();
   if (out.has_mesh_resolution()) plan_.output.mesh_resolution = int(out.mesh_resolution());
   if (out.surface().has_resolution()) plan_.output.mesh_resolution = int(out.surface().resolution());
-  plan_.output.seed_kernel = out.surface().kernel() == v1::Output::Surface::SEED;
+  switch (out.surface().kernel()) {
+    case v1::Output::Surface::SEED: plan_.output.kernel = OutputSettings::Kernel::kSeed; break;
+    case v1::Output::Surface::ANISOTROPIC: plan_.output.kernel = OutputSettings::Kernel::kAnisotropic; break;
+    default: plan_.output.kernel = OutputSettings::Kernel::kParticles;
+  }
   if (out.surface().has_radius()) plan_.output.surface_radius = out.surface().radius();
   if (out.surface().has_iso()) plan_.output.surface_iso = out.surface().iso();
   if (out.has_iso_level()) plan_.output.iso_level = out.iso_level();

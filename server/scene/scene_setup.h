@@ -17,9 +17,10 @@ struct OutputSettings {
   bool velocity = false, material = false, object = false;  // per-particle attributes
   bool meshing = false;
   int mesh_resolution = defaults::kMeshResolution;  // mesh cells along the longest axis
-  bool seed_kernel = false;                         // output.surface.kernel SEED
-  double surface_radius = defaults::kSurfaceRadius; // PARTICLES: multiple of the particle spacing
-  double surface_iso = defaults::kSurfaceIso;       // PARTICLES: fraction of the rest density
+  enum class Kernel { kParticles, kSeed, kAnisotropic };
+  Kernel kernel = Kernel::kParticles;               // output.surface.kernel
+  double surface_radius = defaults::kSurfaceRadius; // kernel size, multiple of the particle spacing
+  double surface_iso = defaults::kSurfaceIso;       // fraction of the rest density
   double iso_level = defaults::kIsoLevel;           // SEED: rho_base (seed 3.1)
   int mesh_smoothing = defaults::kMeshSmoothing;    // Taubin iterations (0: off)
 };

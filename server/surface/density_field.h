@@ -23,6 +23,8 @@
 
 namespace mpm {
 
+struct Ellipsoid;  // anisotropy.h
+
 inline constexpr int kFieldBlockBits = 3;
 inline constexpr int kFieldBlockWidth = 1 << kFieldBlockBits;  // nodes per block edge (W)
 inline constexpr int kFieldBlockNodes = kFieldBlockWidth * kFieldBlockWidth * kFieldBlockWidth;
@@ -67,6 +69,16 @@ class DensityField {
   // iso-surface and its normals are those of phi. Coarse-to-fine work: the blocks near the
   // surface only. `cancelled` as in Splat. Implemented in field_resample.cc.
   bool Resample(const DensityField& coarse, float iso, const CancelFn& cancelled = nullptr);
+
+  // Replaces this field by phi(x) = volume * sum_p W_p(x) at its nodes, W_p the anisotropic
+  // kernel kernels[i] (anisotropy.h) of the particle at positions[indices[i]] (all positions
+  // when `indices` is empty; clamped into the domain, non-finite ones skipped). Every node a
+  // kernel reaches is sampled exactly; each block sums its particles in their input order
+  // (bitwise identical for any thread count). `cancelled` as in Splat. Implemented in
+  // ellipsoid_splat.cc.
+  bool SplatEllipsoids(std::span<const Vec3> positions, std::span<const std::uint32_t> indices,
+                       std::span<const Ellipsoid> kernels, float volume,
+                       const CancelFn& cancelled = nullptr);
 
   Real cell_size() const { return h_; }      // h (m)
   const Vec3& extent() const { return extent_; }
@@ -116,6 +128,8 @@ class DensityField {
   std::vector<float> block_min_;           // per slot
   // Resample scratch: candidate blocks' classes (0 outside, 1 sampled, 2 inside).
   std::vector<std::uint8_t> class_;
+  // SplatEllipsoids scratch: per slot its particles (CSR, input order).
+  std::vector<std::uint32_t> pair_begin_, pairs_;
 
   // Binning scratch.
   std::vector<std::uint32_t> keys_;        // per input particle: block key, then slot

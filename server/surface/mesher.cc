@@ -32,12 +32,16 @@ Mesher::Mesher(const Vec3& domain_extent, const MesherOptions& options)
   options_.radius = std::max(options_.radius, 1e-3);
   const Real h = domain_extent.maxCoeff() / Real(options_.resolution);
   int reach = 1;
-  if (options_.kernel == SurfaceKernel::kParticles) {
-    // phi reaches 3.5 a beyond the particles, which may sit on the domain's faces.
+  if (options_.kernel != SurfaceKernel::kSeed) {
+    // phi reaches 3.5 a beyond the particles (kParticles), or the longest ellipsoid radius
+    // R * kMaxStretch^(2/3) (kAnisotropic); particles may sit on the domain's faces.
     double widest = 0;
     const int groups = std::max<int>(1, static_cast<int>(options_.group_spacing.size()));
     for (int g = 0; g < groups; ++g) widest = std::max(widest, options_.radius * GroupSpacingFor(g, h));
-    reach = static_cast<int>(std::ceil(3.5 * widest / double(h))) + 1;
+    const double factor = options_.kernel == SurfaceKernel::kParticles
+                              ? 3.5
+                              : std::pow(AnisotropyEstimator::kMaxStretch, 2.0 / 3.0);
+    reach = static_cast<int>(std::ceil(factor * widest / double(h))) + 1;
   }
   field_.ConfigureCellSize(domain_extent, h, reach);
 }
@@ -56,9 +60,18 @@ bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint
   const double t0 = omp_get_wtime();
   double t1 = t0;
   float iso = static_cast<float>(options_.iso_level);
+  double tr = t0;
   if (options_.kernel == SurfaceKernel::kSeed) {
     if (!field_.Splat(positions, indices, cancelled)) return false;
+    t1 = tr = omp_get_wtime();
+  } else if (options_.kernel == SurfaceKernel::kAnisotropic) {
+    const double s = GroupSpacing(group);
+    anisotropy_.Estimate(positions, indices, options_.radius * s, &ellipsoids_);
+    tr = omp_get_wtime();
+    if (!field_.SplatEllipsoids(positions, indices, ellipsoids_, static_cast<float>(s * s * s), cancelled))
+      return false;
     t1 = omp_get_wtime();
+    iso = static_cast<float>(options_.iso);
   } else {
     // Volume fraction: each particle's volume s^3 over the kernel grid's cell a^3.
     const std::size_t slot = std::size_t(std::max(group, 0));
@@ -70,8 +83,9 @@ bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint
     t1 = omp_get_wtime();
     iso = static_cast<float>(options_.iso);
     if (!field_.Resample(coarse, iso, cancelled)) return false;
+    tr = omp_get_wtime();
   }
-  const double tr = omp_get_wtime();
+  const double t_mc = std::max(t1, tr);
   if (!marching_cubes_.Extract(field_, iso, mesh, cancelled, options_.kernel == SurfaceKernel::kSeed))
     return false;
   const double t2 = omp_get_wtime();
@@ -79,9 +93,14 @@ bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint
                         static_cast<float>(options_.taubin_mu), mesh, cancelled))
     return false;
   const double t3 = omp_get_wtime();
-  times_.splat += t1 - t0;
-  times_.resample += tr - t1;
-  times_.marching_cubes += t2 - tr;
+  if (options_.kernel == SurfaceKernel::kAnisotropic) {
+    times_.resample += tr - t0;  // the kernels
+    times_.splat += t1 - tr;
+  } else {
+    times_.splat += t1 - t0;
+    times_.resample += tr - t1;
+  }
+  times_.marching_cubes += t2 - t_mc;
   times_.smoothing += t3 - t2;
   return true;
 }

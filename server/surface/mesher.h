@@ -38,6 +38,7 @@
 #include "base/status.h"
 #include "core/scene_defaults.h"
 #include "core/types.h"
+#include "surface/anisotropy.h"
 #include "surface/density_field.h"
 #include "surface/marching_cubes.h"
 #include "surface/slabs.h"
@@ -47,17 +48,19 @@
 namespace mpm {
 
 enum class SurfaceKernel {
-  kParticles,  // sized by the particle spacing (see above)
-  kSeed,       // the seed's: one mesh cell wide, iso_level on the raw sum
+  kParticles,    // sized by the particle spacing (see above)
+  kSeed,         // the seed's: one mesh cell wide, iso_level on the raw sum
+  kAnisotropic,  // Yu and Turk's ellipsoids (anisotropy.h), support radius * s, on the mesh grid
 };
 
 // Defaults: core/scene_defaults.h.
 struct MesherOptions {
   SurfaceKernel kernel = SurfaceKernel::kParticles;
   int resolution = defaults::kMeshResolution;  // mesh cells along the domain's longest axis, >= 1
-  // kParticles: kernel node spacing a = radius * s (> 0), iso of phi (a fraction of the rest
-  // density, in (0, 1)), s per group (m; a group without an entry, and Build, use
-  // particle_spacing; 0 there: one mesh cell).
+  // kParticles: kernel node spacing a = radius * s (> 0); kAnisotropic: the isotropic
+  // support R = radius * s. Both: iso of phi (a fraction of the rest density, in (0, 1)),
+  // s per group (m; a group without an entry, and Build, use particle_spacing; 0 there: one
+  // mesh cell).
   double radius = defaults::kSurfaceRadius;
   double iso = defaults::kSurfaceIso;
   std::vector<double> group_spacing;
@@ -77,6 +80,7 @@ std::vector<double> GroupSpacing(std::span<const Real> volume, std::span<const s
 
 // Seconds spent by the last Build / BuildGroups call, summed over groups.
 struct MesherTimes {
+  // kAnisotropic: `resample` is the kernels' estimation (before the splat).
   double group_sort = 0, splat = 0, resample = 0, marching_cubes = 0, smoothing = 0;
   double total() const { return group_sort + splat + resample + marching_cubes + smoothing; }
 };
@@ -121,6 +125,8 @@ class Mesher {
   Vec3 extent_;
   DensityField field_;                // on the mesh grid
   std::vector<DensityField> kernel_;  // kParticles: per group, node spacing radius * s
+  AnisotropyEstimator anisotropy_;    // kAnisotropic
+  std::vector<Ellipsoid> ellipsoids_;
   MarchingCubes marching_cubes_;
   TaubinSmoother smoother_;
   MesherTimes times_;

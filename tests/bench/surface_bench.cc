@@ -68,6 +68,10 @@ struct Input {
   std::vector<std::string> names;
 };
 
+const char* KernelName(mpm::SurfaceKernel k) {
+  return k == mpm::SurfaceKernel::kSeed ? "seed" : k == mpm::SurfaceKernel::kAnisotropic ? "aniso" : "particles";
+}
+
 void RunKernel(const char* name, const Input& in, const Options& opt) {
   for (int threads : opt.threads) {
     omp_set_num_threads(threads);
@@ -92,7 +96,7 @@ void RunKernel(const char* name, const Input& in, const Options& opt) {
     }
     std::printf("%-9s %-9s threads=%d resolution=%d  median %.3f ms  min %.3f ms  cpu %.3f ms"
                 "  [sort %.3f  splat %.3f  resample %.3f  mc %.3f  smooth %.3f ms]\n",
-                name, in.mesher.kernel == mpm::SurfaceKernel::kSeed ? "seed" : "particles",
+                name, KernelName(in.mesher.kernel),
                 threads, in.mesher.resolution, Median(total),
                 *std::min_element(total.begin(), total.end()), Median(cpu), Median(sort),
                 Median(splat), Median(resample), Median(mc), Median(smooth));
@@ -113,7 +117,9 @@ void RunKernel(const char* name, const Input& in, const Options& opt) {
 // Each kernel of --kernels in turn, the same input.
 void Run(const char* name, Input in, const Options& opt) {
   for (const std::string& k : opt.kernels) {
-    in.mesher.kernel = k == "seed" ? mpm::SurfaceKernel::kSeed : mpm::SurfaceKernel::kParticles;
+    in.mesher.kernel = k == "seed"          ? mpm::SurfaceKernel::kSeed
+                       : k == "anisotropic" ? mpm::SurfaceKernel::kAnisotropic
+                                            : mpm::SurfaceKernel::kParticles;
     RunKernel(name, in, opt);
   }
 }

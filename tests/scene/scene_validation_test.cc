@@ -42,7 +42,8 @@ TEST(SceneValidationTest, ReportsEveryProblemWithItsFieldPath) {
        "transform": {"scale": 2, "scale_xyz": {"x": 1, "y": 1, "z": 1}},
        "material_overrides": {"fluid": {"bulk_modulus": 10}}}
     ],
-    "output": {"mesh_resolution": 8, "iso_level": 1.5, "mesh_smoothing": 101}
+    "output": {"mesh_resolution": 8, "iso_level": 1.5, "mesh_smoothing": 101,
+               "surface": {"radius": 9, "iso": 0, "resolution": 64}}
   })");
   const Status s = ValidateScene(scene, SceneLimits{});
   ASSERT_EQ(s.code(), StatusCode::kInvalidArgument);
@@ -68,6 +69,9 @@ TEST(SceneValidationTest, ReportsEveryProblemWithItsFieldPath) {
            "output.mesh_resolution: 8 is outside [16, 1024]",
            "output.iso_level: 1.5 is outside (0, 1)",
            "output.mesh_smoothing: 101 is outside [0, 100]",
+           "output.surface.radius: 9 is outside [0.5, 4]",
+           "output.surface.iso: 0 is outside (0, 1)",
+           "output.surface.resolution: is 64 but output.mesh_resolution is 8: set one of them",
        })
     EXPECT_THAT(m, HasSubstr(expected));
   EXPECT_THAT(m, Not(HasSubstr("objects[0].name")));

@@ -140,14 +140,7 @@ TEST(FieldResampleTest, LatticeBallMeshesToPhisIsoSphereAtAnyMeshToSpacingRatio)
 TEST(FieldResampleTest, RestingLayerTwoParticlesThickIsOneFlatSheet) {
   // Two layers of a jittered lattice on the floor of the domain, as a fluid at rest.
   const double s = 1.0 / 64;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> jitter(-0.15 * s, 0.15 * s);
-  std::vector<Vec3> x;
-  for (int i = 0; i < 40; ++i)
-    for (int k = 0; k < 40; ++k)
-      for (int l = 0; l < 2; ++l)
-        x.push_back(Vec3(Real(0.2 + (i + 0.5) * s + jitter(rng)), Real((l + 0.5) * s + jitter(rng)),
-                         Real(0.2 + (k + 0.5) * s + jitter(rng))));
+  const std::vector<Vec3> x = testing::RestingLayer(s, 2);
   for (double ratio : {1.0, 2.0}) {
     SCOPED_TRACE(ratio);
     Mesher mesher(Vec3(1, 1, 1), ParticleKernel(int(64 * ratio), s));
@@ -156,16 +149,8 @@ TEST(FieldResampleTest, RestingLayerTwoParticlesThickIsOneFlatSheet) {
     EXPECT_TRUE(testing::Analyse(mesh).closed_manifold());
     EXPECT_EQ(Measure(mesh).components, 1u);
     // The top away from the edges: its height varies by less than half a spacing.
-    float lo = 1, hi = 0;
-    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-      const Eigen::Vector3f& p = mesh.vertices[v];
-      if (mesh.normals[v].y() < 0.5f || p.y() < float(s)) continue;
-      if (p.x() < 0.2f + 6 * float(s) || p.x() > 0.825f - 6 * float(s)) continue;
-      if (p.z() < 0.2f + 6 * float(s) || p.z() > 0.825f - 6 * float(s)) continue;
-      lo = std::min(lo, p.y());
-      hi = std::max(hi, p.y());
-    }
-    ASSERT_LT(lo, hi);
+    const auto [lo, hi] = testing::TopHeightRange(mesh, s);
+  ASSERT_LT(lo, hi);
     std::printf("ratio %.1f: top between %.5f and %.5f (%.3f spacings)\n", ratio, lo, hi, (hi - lo) / s);
     EXPECT_LT(hi - lo, 0.5 * s);
   }

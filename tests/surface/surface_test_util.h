@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <random>
+#include <utility>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
@@ -108,6 +110,35 @@ inline double IsoRadius(const Vec3d& c, double radius, double spacing, double h,
     (LatticeBallDensity(c, radius, spacing, h, c + mid * dir) >= iso ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
+}
+
+// A resting layer: `layers` layers of a 40 x 40 lattice at spacing s on the floor y = 0 from
+// (0.2, 0.2), each coordinate jittered by up to 0.15 s (seeded).
+inline std::vector<Vec3> RestingLayer(double s, int layers) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.15 * s, 0.15 * s);
+  std::vector<Vec3> x;
+  for (int i = 0; i < 40; ++i)
+    for (int k = 0; k < 40; ++k)
+      for (int l = 0; l < layers; ++l)
+        x.push_back(Vec3(Real(0.2 + (i + 0.5) * s + jitter(rng)), Real((l + 0.5) * s + jitter(rng)),
+                         Real(0.2 + (k + 0.5) * s + jitter(rng))));
+  return x;
+}
+
+// Lowest and highest y of the upward-facing vertices of a RestingLayer's mesh, 6 spacings
+// away from its edges.
+inline std::pair<float, float> TopHeightRange(const SurfaceMesh& mesh, double s) {
+  float lo = 1, hi = 0;
+  const float edge_lo = 0.2f + 6 * float(s), edge_hi = float(0.2 + 40 * s) - 6 * float(s);
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3f& p = mesh.vertices[v];
+    if (mesh.normals[v].y() < 0.5f || p.y() < float(s)) continue;
+    if (p.x() < edge_lo || p.x() > edge_hi || p.z() < edge_lo || p.z() > edge_hi) continue;
+    lo = std::min(lo, p.y());
+    hi = std::max(hi, p.y());
+  }
+  return {lo, hi};
 }
 
 // n nearly uniform unit directions (Fibonacci sphere).
