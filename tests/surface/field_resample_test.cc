@@ -137,6 +137,32 @@ TEST(FieldResampleTest, LatticeBallMeshesToPhisIsoSphereAtAnyMeshToSpacingRatio)
   }
 }
 
+TEST(FieldResampleTest, AtHalfTheRestDensityALatticeBallKeepsItsOwnAreaAndVolume) {
+  // radius 1 and iso 0.5: the surface where the particles' volume ends, against the sphere of
+  // the particles' volume N s^3, at 1, 2 and 4 mesh cells per spacing. (At 0.5 the mesh cell is
+  // 2.8 times this narrow kernel's standard deviation: -2.05% in volume, -2.45% for a radius of
+  // 0.3; the default kernel, 1.75 times wider, stays within 1% there: the test above.)
+  const Vec3d c(0.5, 0.5, 0.5);
+  const double s = 1.0 / 48;
+  const auto x = testing::LatticeBall(c, 0.25, s);
+  const double volume = double(x.size()) * s * s * s;
+  const double r = std::cbrt(3 * volume / (4 * M_PI)), area = 4 * M_PI * r * r;
+  for (double ratio : {1.0, 2.0, 4.0}) {
+    SCOPED_TRACE(ratio);
+    MesherOptions opt = ParticleKernel(int(48 * ratio), s);
+    opt.radius = 1;
+    opt.iso = 0.5;
+    SurfaceMesh mesh;
+    ASSERT_TRUE(Mesher(Vec3(1, 1, 1), opt).Build(x, &mesh).ok());
+    EXPECT_TRUE(testing::Analyse(mesh).closed_manifold());
+    const MeshMeasure m = Measure(mesh);
+    std::printf("ratio %.1f: area %.4f, volume %.4f of the particles' sphere\n", ratio, m.area / area,
+                m.volume / volume);
+    EXPECT_NEAR(m.area / area, 1, 0.02);
+    EXPECT_NEAR(m.volume / volume, 1, 0.02);
+  }
+}
+
 TEST(FieldResampleTest, RestingLayerTwoParticlesThickIsOneFlatSheet) {
   // Two layers of a jittered lattice on the floor of the domain, as a fluid at rest.
   const double s = 1.0 / 64;
