@@ -19,6 +19,8 @@ constexpr int kL = kFieldBlockWidth + 2;  // scatter buffer width: block + 2-nod
 // One float of padding: the 4-wide row update of the last row reads and adds 0 one past it.
 constexpr int kScatterNodes = kL * kL * kL + 1;
 constexpr std::size_t kMinParallelParticles = 16384;  // fewer: one thread
+// SplatInOrder: particles per interrupt check of its pass over the particles.
+constexpr std::size_t kInterruptSlabParticles = std::size_t(1) << 18;
 
 // Contiguous share of [0, n) of thread t out of nt; the same split in every pass.
 inline void Chunk(std::size_t n, int t, int nt, std::size_t* begin, std::size_t* end) {
@@ -37,37 +39,92 @@ inline void AddRows(const float* src, int ni, int nj, float* sum) {
     }
 }
 
-// Adds the weights of `count` particles (internal grid coordinates) whose stencil bases lie
-// in the block starting at node `origin` into its scatter buffer; returns the +x / +y / +z
-// neighbour bits their stencils reach (bit 2: x).
+// A DensityField's map from positions to internal grid coordinates and block keys.
+struct GridMap {
+  Real inv_h;
+  Vec3 max_grid;
+  int shift;
+  Vec3i blocks;
+  std::array<float, 3> Coord(const Vec3& x) const {
+    std::array<float, 3> g;
+    for (int a = 0; a < 3; ++a)
+      g[a] = static_cast<float>(std::clamp(x(a) * inv_h, Real(0), max_grid(a)) + shift);
+    return g;
+  }
+  // Key of the block holding g's stencil base (truncation is the floor: g >= shift >= 0.5).
+  std::uint32_t KeyOf(const std::array<float, 3>& g, Vec3i* block) const {
+    for (int a = 0; a < 3; ++a) (*block)(a) = static_cast<int>(g[a] - 0.5f) >> kFieldBlockBits;
+    return static_cast<std::uint32_t>(
+        (std::int64_t((*block)(0)) * blocks(1) + (*block)(1)) * blocks(2) + (*block)(2));
+  }
+};
+
+// Adds the weights of the particle at internal grid coordinate xyz, whose stencil base lies in
+// the block starting at node `origin`, into that block's scatter buffer; returns the +x / +y /
+// +z neighbour bits its stencil reaches (bit 2: x).
+inline int SplatParticle(const std::array<float, 3>& xyz, const Vec3i& origin, float* buf) {
+  float w[3][3];
+  int lb[3], r = 0;
+  for (int a = 0; a < 3; ++a) {
+    const int base = static_cast<int>(xyz[a] - 0.5f);
+    const float f = xyz[a] - static_cast<float>(base);  // in [0.5, 1.5)
+    w[a][0] = 0.5f * (1.5f - f) * (1.5f - f);
+    w[a][1] = 0.75f - (f - 1) * (f - 1);
+    w[a][2] = 0.5f * (f - 0.5f) * (f - 0.5f);
+    lb[a] = base - origin(a);
+    r = (r << 1) | (lb[a] >= kW - 2);
+  }
+  float* row0 = buf + (lb[0] * kL + lb[1]) * kL + lb[2];
+  // 4-wide row updates (the 4th weight is 0; rows and the buffer have room for it). wz is a
+  // vector built in registers: stored as floats and loaded as a vector it stalls the load.
+  using Float4 = float __attribute__((vector_size(16)));
+  const Float4 wz = {w[2][0], w[2][1], w[2][2], 0.f};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      float* row = row0 + (a * kL + b) * kL;
+      Float4 v;
+      std::memcpy(&v, row, sizeof v);
+      v += (w[0][a] * w[1][b]) * wz;
+      std::memcpy(row, &v, sizeof v);
+    }
+  return r;
+}
+
+// Splats `count` particles (internal grid coordinates) whose stencil bases lie in the block
+// starting at node `origin` into its scatter buffer; returns the union of their reach bits.
 MPM_SURFACE_KERNEL int SplatBlock(const std::array<float, 3>* g, std::uint32_t count,
                                   const Vec3i& origin, float* buf) {
   int reach = 0;
-  for (std::uint32_t i = 0; i < count; ++i) {
-    const std::array<float, 3>& xyz = g[i];
-    float w[3][4];
-    int lb[3], r = 0;
-    for (int a = 0; a < 3; ++a) {
-      const int base = static_cast<int>(xyz[a] - 0.5f);
-      const float f = xyz[a] - static_cast<float>(base);  // in [0.5, 1.5)
-      w[a][0] = 0.5f * (1.5f - f) * (1.5f - f);
-      w[a][1] = 0.75f - (f - 1) * (f - 1);
-      w[a][2] = 0.5f * (f - 0.5f) * (f - 0.5f);
-      w[a][3] = 0;
-      lb[a] = base - origin(a);
-      r = (r << 1) | (lb[a] >= kW - 2);
-    }
-    reach |= r;
-    float* row0 = buf + (lb[0] * kL + lb[1]) * kL + lb[2];
-    // 4-wide row updates (the 4th weight is 0; rows and the buffer have room for it).
-    const Eigen::Array4f wz = Eigen::Map<const Eigen::Array4f>(w[2]);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        Eigen::Map<Eigen::Array4f> row(row0 + (a * kL + b) * kL);
-        row += (w[0][a] * w[1][b]) * wz;
-      }
-  }
+  for (std::uint32_t i = 0; i < count; ++i) reach |= SplatParticle(g[i], origin, buf);
   return reach;
+}
+
+// SplatInOrder's pass over particles [first, last) on thread t of nt: each particle whose
+// block key k has k % nt == t is splatted into that block's buffer in `pool` (allocated and
+// zeroed on first touch: its index goes to slot[k], k to `seen`, its reach bits to `reach`).
+MPM_SURFACE_KERNEL void SplatOwned(const GridMap& map, std::span<const Vec3> positions,
+                                   std::span<const std::uint32_t> indices, std::size_t first,
+                                   std::size_t last, int t, int nt, std::int32_t* slot,
+                                   std::vector<float>* pool, std::vector<std::uint8_t>* reach,
+                                   std::vector<std::uint32_t>* seen) {
+  const bool all = indices.empty();
+  for (std::size_t i = first; i < last; ++i) {
+    const Vec3& x = positions[all ? i : indices[i]];
+    if (!x.allFinite()) continue;
+    const std::array<float, 3> g = map.Coord(x);
+    Vec3i block;
+    const std::uint32_t key = map.KeyOf(g, &block);
+    if (nt > 1 && int(key % std::uint32_t(nt)) != t) continue;
+    std::int32_t& s = slot[key];
+    if (s < 0) {
+      s = static_cast<std::int32_t>(reach->size());
+      seen->push_back(key);
+      reach->push_back(0);
+      pool->resize(pool->size() + kScatterNodes, 0.f);
+    }
+    (*reach)[s] |= static_cast<std::uint8_t>(
+        SplatParticle(g, block * kW, pool->data() + std::size_t(s) * kScatterNodes));
+  }
 }
 
 // Sums into `out` (kFieldBlockNodes) the parts of the scatter buffers src[nb] (nullptr: none)
@@ -123,19 +180,12 @@ void DensityField::ConfigureCellSize(const Vec3& extent, Real cell_size, int rea
 }
 
 DensityField::Float3 DensityField::GridCoord(const Vec3& x) const {
-  Float3 g;
-  for (int a = 0; a < 3; ++a)
-    g[a] = static_cast<float>(std::clamp(x(a) * inv_h_, Real(0), max_grid_(a)) + node_shift_);
-  return g;
+  return GridMap{inv_h_, max_grid_, node_shift_, blocks_}.Coord(x);
 }
 
 std::uint32_t DensityField::KeyOf(const Float3& g) const {
-  // Truncation is the floor: g >= node_shift >= 0.5.
-  const Vec3i base(static_cast<int>(g[0] - 0.5f), static_cast<int>(g[1] - 0.5f),
-                   static_cast<int>(g[2] - 0.5f));
-  return static_cast<std::uint32_t>(Key(Vec3i(base(0) >> kFieldBlockBits,
-                                              base(1) >> kFieldBlockBits,
-                                              base(2) >> kFieldBlockBits)));
+  Vec3i block;
+  return GridMap{inv_h_, max_grid_, node_shift_, blocks_}.KeyOf(g, &block);
 }
 
 float DensityField::NodeValue(const Vec3i& node) const {
@@ -191,18 +241,7 @@ bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::u
     // Particle blocks numbered in key order (independent of threads and particle order).
 #pragma omp single
     {
-      for (int s = 0; s < nt; ++s) {
-        for (std::uint32_t key : new_keys_[s]) {
-          const std::int64_t k = key;
-          coords_.push_back(Vec3i(static_cast<int>(k / (std::int64_t(blocks_(1)) * blocks_(2))),
-                                  static_cast<int>((k / blocks_(2)) % blocks_(1)),
-                                  static_cast<int>(k % blocks_(2))));
-        }
-      }
-      std::sort(coords_.begin(), coords_.end(), [&](const Vec3i& a, const Vec3i& b) {
-        return Key(a) < Key(b);
-      });
-      num_pblocks = static_cast<int>(coords_.size());
+      num_pblocks = SortedParticleBlocks(nt);
       for (int s = 0; s < num_pblocks; ++s) slot_of_key_[Key(coords_[s])] = s;
       counts_.resize(std::size_t(nt) * num_pblocks);
     }
@@ -239,42 +278,122 @@ bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::u
       const int reach = SplatBlock(&sorted_[begin_[pb]], begin_[pb + 1] - begin_[pb], origin, buf);
       reach_[pb] = static_cast<std::uint8_t>(reach);
     });
-    // Grid blocks: the particle blocks, then the +x/+y/+z neighbours their stencils reach.
 #pragma omp single
-    if (scattered) {
-      sources_.assign(num_pblocks, {-1, -1, -1, -1, -1, -1, -1, -1});
-      for (int pb = 0; pb < num_pblocks; ++pb) {
-        sources_[pb][0] = pb;
-        for (int nb = 1; nb < 8; ++nb) {
-          if (nb & ~reach_[pb]) continue;
-          const Vec3i b = coords_[pb] + Vec3i(nb >> 2, (nb >> 1) & 1, nb & 1);
-          std::int32_t& slot = slot_of_key_[Key(b)];
-          if (slot < 0) {
-            slot = static_cast<std::int32_t>(coords_.size());
-            coords_.push_back(b);
-            sources_.push_back({-1, -1, -1, -1, -1, -1, -1, -1});
-          }
-          sources_[slot][nb] = pb;
-        }
-      }
-      values_.resize(coords_.size() * kFieldBlockNodes);
-      block_max_.resize(coords_.size());
-      block_min_.resize(coords_.size());
+    {
+      buffers_.resize(num_pblocks);
+      for (int pb = 0; pb < num_pblocks; ++pb) buffers_[pb] = scatter_.data() + std::size_t(pb) * kScatterNodes;
     }
-    // Each grid block sums the buffers overlapping it, sources in a fixed order.
-    const int num_slots = static_cast<int>(coords_.size());
-    if (scattered) SlabbedFor(num_slots, 4, cancelled, &stopped[1], [&](int slot) {
-      const float* src[8];
-      for (int nb = 0; nb < 8; ++nb)
-        src[nb] = sources_[slot][nb] < 0 ? nullptr
-                                         : scatter_.data() + std::size_t(sources_[slot][nb]) * kScatterNodes;
-      SumBlock(src, scale, values_.data() + std::size_t(slot) * kFieldBlockNodes, &block_min_[slot],
-               &block_max_[slot]);
-    });
+    if (scattered) SumParticleBlocks(num_pblocks, cancelled, &stopped[1], scale);
   }
   if (!stopped[0] && !stopped[1]) return true;
   // Interrupted: no partial field.
   for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
+  coords_.clear();
+  sources_.clear();
+  return false;
+}
+
+int DensityField::SortedParticleBlocks(int nt) {
+  for (int s = 0; s < nt; ++s) {
+    for (std::uint32_t key : new_keys_[s]) {
+      const std::int64_t k = key;
+      coords_.push_back(Vec3i(static_cast<int>(k / (std::int64_t(blocks_(1)) * blocks_(2))),
+                              static_cast<int>((k / blocks_(2)) % blocks_(1)),
+                              static_cast<int>(k % blocks_(2))));
+    }
+  }
+  std::sort(coords_.begin(), coords_.end(), [&](const Vec3i& a, const Vec3i& b) { return Key(a) < Key(b); });
+  return static_cast<int>(coords_.size());
+}
+
+void DensityField::SumParticleBlocks(int num_pblocks, const CancelFn& cancelled, bool* stopped,
+                                     float scale) {
+  // Grid blocks: the particle blocks, then the +x/+y/+z neighbours their stencils reach.
+#pragma omp single
+  {
+    sources_.assign(num_pblocks, {-1, -1, -1, -1, -1, -1, -1, -1});
+    for (int pb = 0; pb < num_pblocks; ++pb) {
+      sources_[pb][0] = pb;
+      for (int nb = 1; nb < 8; ++nb) {
+        if (nb & ~reach_[pb]) continue;
+        const Vec3i b = coords_[pb] + Vec3i(nb >> 2, (nb >> 1) & 1, nb & 1);
+        std::int32_t& slot = slot_of_key_[Key(b)];
+        if (slot < 0) {
+          slot = static_cast<std::int32_t>(coords_.size());
+          coords_.push_back(b);
+          sources_.push_back({-1, -1, -1, -1, -1, -1, -1, -1});
+        }
+        sources_[slot][nb] = pb;
+      }
+    }
+    values_.resize(coords_.size() * kFieldBlockNodes);
+    block_max_.resize(coords_.size());
+    block_min_.resize(coords_.size());
+  }
+  // Each grid block sums the buffers overlapping it, sources in a fixed order.
+  const int num_slots = static_cast<int>(coords_.size());
+  SlabbedFor(num_slots, 4, cancelled, stopped, [&](int slot) {
+    const float* src[8];
+    for (int nb = 0; nb < 8; ++nb) src[nb] = sources_[slot][nb] < 0 ? nullptr : buffers_[sources_[slot][nb]];
+    SumBlock(src, scale, values_.data() + std::size_t(slot) * kFieldBlockNodes, &block_min_[slot],
+             &block_max_[slot]);
+  });
+}
+
+bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const std::uint32_t> indices,
+                                const CancelFn& cancelled, float scale) {
+  for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
+  coords_.clear();
+  sources_.clear();
+  const std::size_t n = indices.empty() ? positions.size() : indices.size();
+  const int max_threads = omp_get_max_threads();
+  new_keys_.resize(max_threads);
+  pools_.resize(max_threads);
+  pool_reach_.resize(max_threads);
+  const GridMap map{inv_h_, max_grid_, node_shift_, blocks_};
+  int num_pblocks = 0;
+  bool stopped[2] = {false, false};  // per pass: the interrupt answered true
+#pragma omp parallel if (n >= kMinParallelParticles)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    new_keys_[t].clear();
+    pools_[t].clear();
+    pool_reach_[t].clear();
+    // Every thread reads every particle and splats those of the blocks it owns (key % nt), in
+    // particle order: each buffer sums its particles in the order Splat's stable sort gives.
+    const std::size_t run = cancelled ? kInterruptSlabParticles : std::max<std::size_t>(n, 1);
+    for (std::size_t first = 0; first < n; first += run) {
+      if (cancelled) {
+#pragma omp single
+        stopped[0] = cancelled();
+        if (stopped[0]) break;
+      }
+      SplatOwned(map, positions, indices, first, std::min(n, first + run), t, nt, slot_of_key_.data(),
+                 &pools_[t], &pool_reach_[t], &new_keys_[t]);
+    }
+#pragma omp barrier
+    // Particle blocks in key order, their buffers in their owners' pools.
+#pragma omp single
+    if (!stopped[0]) {
+      num_pblocks = SortedParticleBlocks(nt);
+      buffers_.resize(num_pblocks);
+      reach_.resize(num_pblocks);
+      for (int pb = 0; pb < num_pblocks; ++pb) {
+        const std::int64_t key = Key(coords_[pb]);
+        const int owner = static_cast<int>(key % nt);
+        std::int32_t& slot = slot_of_key_[key];
+        buffers_[pb] = pools_[owner].data() + std::size_t(slot) * kScatterNodes;
+        reach_[pb] = pool_reach_[owner][slot];
+        slot = pb;
+      }
+    }
+    if (!stopped[0]) SumParticleBlocks(num_pblocks, cancelled, &stopped[1], scale);
+  }
+  if (!stopped[0] && !stopped[1]) return true;
+  // Interrupted: no partial field (blocks touched before the stop are in new_keys_).
+  for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
+  for (const std::vector<std::uint32_t>& keys : new_keys_)
+    for (std::uint32_t key : keys) slot_of_key_[key] = -1;
   coords_.clear();
   sources_.clear();
   return false;

@@ -57,6 +57,13 @@ class DensityField {
   bool Splat(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {},
              const CancelFn& cancelled = nullptr, float scale = 1);
 
+  // The same field as Splat, bitwise, without binning: every thread reads every particle and
+  // splats those whose block it owns, in particle order, into that block's buffer. Cheaper
+  // where particles are many per block (a coarse kernel grid). `cancelled` is asked before each
+  // run of 2^18 particles and each slab of blocks of the sum pass.
+  bool SplatInOrder(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {},
+                    const CancelFn& cancelled = nullptr, float scale = 1);
+
   // Replaces this field (configured with its own h) by samples of the smooth field that
   // `coarse` (any node spacing a) defines: phi(x) = sum_i c_i N(x / a - i), c_i its node
   // values, N the same quadratic B-spline, so phi is C1 and does not depend on this grid.
@@ -100,6 +107,12 @@ class DensityField {
   // binning and splatting see the same stencil base.
   Float3 GridCoord(const Vec3& x) const;
   std::uint32_t KeyOf(const Float3& g) const;
+  // The blocks of the keys in new_keys_[0, nt) into coords_, in key order (independent of
+  // threads and particle order); returns their number.
+  int SortedParticleBlocks(int nt);
+  // Splat's last passes (call from every thread of a parallel region): the grid blocks the
+  // particle blocks' buffers (buffers_, reach_) reach, each summing them in a fixed order.
+  void SumParticleBlocks(int num_pblocks, const CancelFn& cancelled, bool* stopped, float scale);
 
   Vec3 extent_ = Vec3::Zero();
   Real h_ = 0, inv_h_ = 0;
@@ -125,6 +138,10 @@ class DensityField {
   std::vector<Float3> sorted_;             // grid coordinates sorted by particle block
   std::vector<std::uint8_t> reach_;        // per particle block: +x, +y, +z neighbours reached
   std::vector<float> scatter_;             // (W + 2)^3 per particle block
+  std::vector<const float*> buffers_;      // per particle block: its scatter buffer
+  // SplatInOrder: per thread, the scatter buffers and reach bits of the blocks it owns.
+  std::vector<std::vector<float>> pools_;
+  std::vector<std::vector<std::uint8_t>> pool_reach_;
 };
 
 }  // namespace mpm

@@ -66,7 +66,7 @@ bool Mesher::BuildOne(std::span<const Vec3> positions, std::span<const std::uint
     DensityField& coarse = kernel_[slot];
     coarse.ConfigureCellSize(extent_, Real(options_.radius * GroupSpacing(group)));
     const float scale = static_cast<float>(1 / (options_.radius * options_.radius * options_.radius));
-    if (!coarse.Splat(positions, indices, cancelled, scale)) return false;
+    if (!coarse.SplatInOrder(positions, indices, cancelled, scale)) return false;
     t1 = omp_get_wtime();
     iso = static_cast<float>(options_.iso);
     if (!field_.Resample(coarse, iso, cancelled)) return false;

@@ -25,7 +25,8 @@
 //
 // Interrupts: a CancelFn (base/cancel.h) passed to Build / BuildGroups is asked before each
 // group, before each slab of kInterruptSlabBlocks blocks of the splat's, resampling's and
-// marching cubes' passes (surface/slabs.h), and before each smoothing iteration: the same
+// marching cubes' passes (surface/slabs.h; kParticles' pass over the particles: before each run
+// of 2^18 particles, DensityField::SplatInOrder), and before each smoothing iteration: the same
 // calls, in the same order, for any thread count. When it answers true the call returns
 // CANCELLED at once and leaves no partial output. Without one, nothing is asked.
 #pragma once

@@ -110,6 +110,37 @@ TEST(DensityFieldTest, BitwiseIdenticalForAnyThreadCountAndReuse) {
   }
 }
 
+// SplatInOrder (no binning, each block's particles in particle order) is Splat, bitwise, with
+// indices, clamped and non-finite positions, a scale, any thread count and reused buffers.
+TEST(DensityFieldTest, SplatInOrderIsSplatBitwise) {
+  std::vector<Vec3> x = RandomPositions(40000, -0.05, 1.05, 11);
+  x[5] = Vec3(std::numeric_limits<Real>::quiet_NaN(), 0.5, 0.5);
+  std::vector<std::uint32_t> idx;
+  for (std::uint32_t i = 0; i < x.size(); i += 3) idx.push_back(i);
+  const int saved = omp_get_max_threads();
+  for (bool subset : {false, true}) {
+    DensityField sorted, in_order;
+    sorted.Configure(Vec3(1, 1, 1), 48);
+    in_order.Configure(Vec3(1, 1, 1), 48);
+    const std::span<const std::uint32_t> ids = subset ? std::span<const std::uint32_t>(idx) : std::span<const std::uint32_t>();
+    omp_set_num_threads(1);
+    sorted.Splat(x, ids, nullptr, 0.3f);
+    for (int threads : {2, 1, 3}) {
+      omp_set_num_threads(threads);
+      in_order.SplatInOrder(RandomPositions(700, 0.2, 0.4, 12));  // another field first
+      in_order.SplatInOrder(x, ids, nullptr, 0.3f);
+      ASSERT_EQ(sorted.num_blocks(), in_order.num_blocks());
+      for (int s = 0; s < sorted.num_blocks(); ++s) {
+        ASSERT_EQ(sorted.block_coord(s), in_order.block_coord(s));
+        ASSERT_EQ(sorted.block_max(s), in_order.block_max(s));
+        for (int n = 0; n < kFieldBlockNodes; ++n)
+          ASSERT_EQ(sorted.block_values(s)[n], in_order.block_values(s)[n]) << threads << " threads";
+      }
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
 TEST(DensityFieldTest, ClampsOutsidePositionsAndSkipsNonFinite) {
   DensityField field;
   field.Configure(Vec3(1, 1, 1), 16);
