@@ -37,6 +37,61 @@ inline Tap TapAt(long long node, double ratio) {  // ratio = h / a
   return t;
 }
 
+// The taps of the kW nodes of one block coordinate along one axis, and the coarse range [lo,
+// lo + dim) that covers them and the margin.
+struct AxisTaps {
+  Tap taps[kW];
+  int lo, dim;
+};
+
+AxisTaps AxisTapsAt(long long first_node, double ratio) {
+  AxisTaps t;
+  for (int m = 0; m < kW; ++m) t.taps[m] = TapAt(first_node + m, ratio);
+  t.lo = TapAt(first_node - kMargin, ratio).base;
+  t.dim = TapAt(first_node + kW - 1 + kMargin, ratio).base + 3 - t.lo;
+  return t;
+}
+
+// phi at a block's nodes from its coarse box (z fastest): z, then y, then x, 3 taps each.
+// The z pass is a product with a dim(2) x kW matrix of the taps (zeros elsewhere), one
+// kW-wide update per box node, which adds each output's taps in the same order as a 3-tap sum.
+void SampleBlock(const float* box, const Vec3i& dim, const AxisTaps* const taps[3], float* zmat,
+                 float* pass_z, float* pass_y, float* out) {
+  (void)zmat;
+  for (int r = 0; r < dim(0) * dim(1); ++r) {
+    const float* row = box + std::size_t(r) * dim(2);
+    float* o = pass_z + std::size_t(r) * kW;
+    for (int m = 0; m < kW; ++m) {
+      const Tap t = taps[2]->taps[m];
+      const float* v = row + (t.base - taps[2]->lo);
+      o[m] = t.w[0] * v[0] + t.w[1] * v[1] + t.w[2] * v[2];
+    }
+  }
+  for (int i = 0; i < dim(0); ++i)
+    for (int mj = 0; mj < kW; ++mj) {
+      const Tap t = taps[1]->taps[mj];
+      const float* r = pass_z + (std::size_t(i) * dim(1) + (t.base - taps[1]->lo)) * kW;
+      float* o = pass_y + (std::size_t(i) * kW + mj) * kW;
+      for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
+    }
+  for (int mi = 0; mi < kW; ++mi) {
+    const Tap t = taps[0]->taps[mi];
+    const float* r = pass_y + std::size_t(t.base - taps[0]->lo) * kW * kW;
+    float* o = out + FieldNodeInBlock(mi, 0, 0);
+    for (int q = 0; q < kW * kW; ++q) o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
+  }
+}
+
+// Copies n floats with fixed-size moves (a loop here would become a call to memcpy).
+inline void CopyRun(const float* src, int n, float* dst) {
+  int k = 0;
+  for (; k + 4 <= n; k += 4) std::memcpy(dst + k, src + k, 4 * sizeof(float));
+  if (n - k >= 2) std::memcpy(dst + k, src + k, 2 * sizeof(float)), k += 2;
+  if (k < n) dst[k] = src[k];
+}
+
+constexpr float kZeros[kW] = {};  // a run of a missing coarse block
+
 }  // namespace
 
 bool DensityField::Resample(const DensityField& coarse, float iso, const CancelFn& cancelled) {
@@ -77,21 +132,24 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   block_min_.resize(num);
   class_.resize(num);
 
+  // Taps per block coordinate and axis (they depend on that coordinate only).
+  std::vector<AxisTaps> axis_taps[3];
+  for (int a = 0; a < 3; ++a) {
+    axis_taps[a].resize(blocks_(a));
+    for (int b = 0; b < blocks_(a); ++b) axis_taps[a][b] = AxisTapsAt(std::int64_t(b) * kW - shift, ratio);
+  }
+
   bool stopped = false;
 #pragma omp parallel if (num >= kMinParallelBlocks)
   {
-    std::vector<float> box, pass_z, pass_y;  // per thread, kept for the call
+    std::vector<float> box, zmat, pass_z, pass_y;  // per thread, kept for the call
+    std::vector<int> cslots;                 // coarse blocks overlapping the box, z fastest
     SlabbedFor(num, 4, cancelled, &stopped, [&](int slot) {
       float* out = values_.data() + std::size_t(slot) * kFieldBlockNodes;
-      const Vec3i n0 = coords_[slot] * kW - Vec3i::Constant(shift);  // world node of the corner
       // Taps of the block's nodes, and the coarse box that covers the block and its margin.
-      Tap taps[3][kW];
-      Vec3i lo, dim;
-      for (int a = 0; a < 3; ++a) {
-        for (int m = 0; m < kW; ++m) taps[a][m] = TapAt(n0(a) + m, ratio);
-        lo(a) = TapAt(n0(a) - kMargin, ratio).base;
-        dim(a) = TapAt(n0(a) + kW - 1 + kMargin, ratio).base + 3 - lo(a);
-      }
+      const AxisTaps* const taps[3] = {&axis_taps[0][coords_[slot](0)], &axis_taps[1][coords_[slot](1)],
+                                       &axis_taps[2][coords_[slot](2)]};
+      const Vec3i lo(taps[0]->lo, taps[1]->lo, taps[2]->lo), dim(taps[0]->dim, taps[1]->dim, taps[2]->dim);
       // Bounds from the coarse blocks' own bounds first: most blocks end here.
       float mn = std::numeric_limits<float>::max(), mx = 0;
       Vec3i blo, bhi;
@@ -99,38 +157,46 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         blo(a) = (lo(a) + cshift) >> kFieldBlockBits;
         bhi(a) = (lo(a) + dim(a) - 1 + cshift) >> kFieldBlockBits;
       }
+      cslots.clear();
       for (int i = blo(0); i <= bhi(0); ++i)
         for (int j = blo(1); j <= bhi(1); ++j)
           for (int k = blo(2); k <= bhi(2); ++k) {
             const int cs = coarse.FindBlock(Vec3i(i, j, k));
+            cslots.push_back(cs);
             mn = std::min(mn, cs < 0 ? 0.f : coarse.block_min(cs));
             mx = std::max(mx, cs < 0 ? 0.f : coarse.block_max(cs));
           }
       std::uint8_t cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       if (cls == 1) {
-        // Gather the coarse box, row by row along z, one block lookup per run.
-        box.resize(std::size_t(dim.prod()));
-        for (int i = 0; i < dim(0); ++i)
-          for (int j = 0; j < dim(1); ++j) {
-            float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2);
-            const int ci = lo(0) + i + cshift, cj = lo(1) + j + cshift;
-            for (int k = 0; k < dim(2);) {
-              const int ck = lo(2) + k + cshift;
-              const int run = std::min(dim(2) - k, kW - (ck & (kW - 1)));
-              const int cs = coarse.FindBlock(Vec3i(ci >> kFieldBlockBits, cj >> kFieldBlockBits,
-                                                    ck >> kFieldBlockBits));
-              if (cs < 0) {
-                std::fill(row + k, row + k + run, 0.f);
-              } else {
-                const float* src = coarse.block_values(cs) +
-                                   FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1));
-                std::memcpy(row + k, src, sizeof(float) * run);
+        // Gather the coarse box, one coarse block at a time (the slots found above).
+        const std::size_t box_size = std::size_t(dim.prod());
+        box.resize(box_size);
+        const int* cs = cslots.data();
+        for (int bi = blo(0); bi <= bhi(0); ++bi)
+          for (int bj = blo(1); bj <= bhi(1); ++bj)
+            for (int bk = blo(2); bk <= bhi(2); ++bk, ++cs) {
+              Vec3i r0, r1;  // box range this coarse block covers
+              const Vec3i b(bi, bj, bk);
+              for (int a = 0; a < 3; ++a) {
+                r0(a) = std::max(0, b(a) * kW - cshift - lo(a));
+                r1(a) = std::min(dim(a), (b(a) + 1) * kW - cshift - lo(a));
               }
-              k += run;
+              const int run = r1(2) - r0(2);
+              for (int i = r0(0); i < r1(0); ++i)
+                for (int j = r0(1); j < r1(1); ++j) {
+                  float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2) + r0(2);
+                  if (*cs < 0) {
+                    CopyRun(kZeros, run, row);
+                    continue;
+                  }
+                  const int ci = lo(0) + i + cshift, cj = lo(1) + j + cshift, ck = lo(2) + r0(2) + cshift;
+                  CopyRun(coarse.block_values(*cs) + FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1)),
+                          run, row);
+                }
             }
-          }
-        mn = *std::min_element(box.begin(), box.end());
-        mx = *std::max_element(box.begin(), box.end());
+        const Eigen::Map<const Eigen::ArrayXf> all(box.data(), Eigen::Index(box_size));
+        mn = all.minCoeff();
+        mx = all.maxCoeff();
         cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       }
       class_[slot] = cls;
@@ -140,39 +206,13 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         block_min_[slot] = block_max_[slot] = fill;
         return;
       }
-      // phi at the block's nodes: z, then y, then x, 3 taps each.
+      zmat.resize(std::size_t(dim(2)) * kW);
       pass_z.resize(std::size_t(dim(0)) * dim(1) * kW);
-      for (int i = 0; i < dim(0); ++i)
-        for (int j = 0; j < dim(1); ++j) {
-          const float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2);
-          float* o = pass_z.data() + (std::size_t(i) * dim(1) + j) * kW;
-          for (int m = 0; m < kW; ++m) {
-            const Tap& t = taps[2][m];
-            const float* r = row + (t.base - lo(2));
-            o[m] = t.w[0] * r[0] + t.w[1] * r[1] + t.w[2] * r[2];
-          }
-        }
       pass_y.resize(std::size_t(dim(0)) * kW * kW);
-      for (int i = 0; i < dim(0); ++i)
-        for (int mj = 0; mj < kW; ++mj) {
-          const Tap& t = taps[1][mj];
-          const float* r = pass_z.data() + (std::size_t(i) * dim(1) + (t.base - lo(1))) * kW;
-          float* o = pass_y.data() + (std::size_t(i) * kW + mj) * kW;
-          for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
-        }
-      float bmin = std::numeric_limits<float>::max(), bmax = 0;
-      for (int mi = 0; mi < kW; ++mi) {
-        const Tap& t = taps[0][mi];
-        const float* r = pass_y.data() + std::size_t(t.base - lo(0)) * kW * kW;
-        float* o = out + FieldNodeInBlock(mi, 0, 0);
-        for (int q = 0; q < kW * kW; ++q) {
-          o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
-          bmin = std::min(bmin, o[q]);
-          bmax = std::max(bmax, o[q]);
-        }
-      }
-      block_min_[slot] = bmin;
-      block_max_[slot] = bmax;
+      SampleBlock(box.data(), dim, taps, zmat.data(), pass_z.data(), pass_y.data(), out);
+      const Eigen::Map<const Eigen::Array<float, kFieldBlockNodes, 1>> samples(out);
+      block_min_[slot] = samples.minCoeff();
+      block_max_[slot] = std::max(samples.maxCoeff(), 0.f);
     });
   }
   if (!stopped) return true;
