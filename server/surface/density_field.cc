@@ -45,35 +45,35 @@ struct GridMap {
   Vec3 max_grid;
   int shift;
   Vec3i blocks;
-  std::array<float, 3> Coord(const Vec3& x) const {
-    std::array<float, 3> g;
-    for (int a = 0; a < 3; ++a)
-      g[a] = static_cast<float>(std::clamp(x(a) * inv_h, Real(0), max_grid(a)) + shift);
-    return g;
+  float AxisCoord(Real x, int a) const {
+    return static_cast<float>(std::clamp(x * inv_h, Real(0), max_grid(a)) + shift);
+  }
+  std::array<float, 3> Coord(const Vec3& x) const { return {AxisCoord(x(0), 0), AxisCoord(x(1), 1), AxisCoord(x(2), 2)}; }
+  std::uint32_t KeyOfBlock(const Vec3i& b) const {
+    return static_cast<std::uint32_t>((std::int64_t(b(0)) * blocks(1) + b(1)) * blocks(2) + b(2));
   }
   // Key of the block holding g's stencil base (truncation is the floor: g >= shift >= 0.5).
   std::uint32_t KeyOf(const std::array<float, 3>& g, Vec3i* block) const {
     for (int a = 0; a < 3; ++a) (*block)(a) = static_cast<int>(g[a] - 0.5f) >> kFieldBlockBits;
-    return static_cast<std::uint32_t>(
-        (std::int64_t((*block)(0)) * blocks(1) + (*block)(1)) * blocks(2) + (*block)(2));
+    return KeyOfBlock(*block);
   }
 };
 
-// Adds the weights of the particle at internal grid coordinate xyz, whose stencil base lies in
-// the block starting at node `origin`, into that block's scatter buffer; returns the +x / +y /
-// +z neighbour bits its stencil reaches (bit 2: x).
-inline int SplatParticle(const std::array<float, 3>& xyz, const Vec3i& origin, float* buf) {
-  float w[3][3];
-  int lb[3], r = 0;
-  for (int a = 0; a < 3; ++a) {
-    const int base = static_cast<int>(xyz[a] - 0.5f);
-    const float f = xyz[a] - static_cast<float>(base);  // in [0.5, 1.5)
-    w[a][0] = 0.5f * (1.5f - f) * (1.5f - f);
-    w[a][1] = 0.75f - (f - 1) * (f - 1);
-    w[a][2] = 0.5f * (f - 0.5f) * (f - 0.5f);
-    lb[a] = base - origin(a);
-    r = (r << 1) | (lb[a] >= kW - 2);
-  }
+// The quadratic B-spline weights of nodes base, base + 1, base + 2 along one axis at internal
+// grid coordinate g; returns base.
+inline int AxisWeights(float g, float* w0, float* w1, float* w2) {
+  const int base = static_cast<int>(g - 0.5f);
+  const float f = g - static_cast<float>(base);  // in [0.5, 1.5)
+  *w0 = 0.5f * (1.5f - f) * (1.5f - f);
+  *w1 = 0.75f - (f - 1) * (f - 1);
+  *w2 = 0.5f * (f - 0.5f) * (f - 0.5f);
+  return base;
+}
+
+// Adds the 27 weights w[0][a] * w[1][b] * w[2][c] of a particle with stencil base lb (nodes in
+// its block's scatter buffer `buf`) there; returns the +x / +y / +z neighbour bits its stencil
+// reaches (bit 2: x).
+inline int AddStencil(const float (&w)[3][3], const int (&lb)[3], float* buf) {
   float* row0 = buf + (lb[0] * kL + lb[1]) * kL + lb[2];
   // 4-wide row updates (the 4th weight is 0; rows and the buffer have room for it). wz is a
   // vector built in registers: stored as floats and loaded as a vector it stalls the load.
@@ -87,7 +87,16 @@ inline int SplatParticle(const std::array<float, 3>& xyz, const Vec3i& origin, f
       v += (w[0][a] * w[1][b]) * wz;
       std::memcpy(row, &v, sizeof v);
     }
-  return r;
+  return ((lb[0] >= kW - 2) << 2) | ((lb[1] >= kW - 2) << 1) | (lb[2] >= kW - 2);
+}
+
+// Adds the weights of the particle at internal grid coordinate xyz, whose stencil base lies in
+// the block starting at node `origin`, into that block's scatter buffer; returns its reach bits.
+inline int SplatParticle(const std::array<float, 3>& xyz, const Vec3i& origin, float* buf) {
+  float w[3][3];
+  int lb[3];
+  for (int a = 0; a < 3; ++a) lb[a] = AxisWeights(xyz[a], &w[a][0], &w[a][1], &w[a][2]) - origin(a);
+  return AddStencil(w, lb, buf);
 }
 
 // Splats `count` particles (internal grid coordinates) whose stencil bases lie in the block
@@ -108,22 +117,46 @@ MPM_SURFACE_KERNEL void SplatOwned(const GridMap& map, std::span<const Vec3> pos
                                    std::vector<float>* pool, std::vector<std::uint8_t>* reach,
                                    std::vector<std::uint32_t>* seen) {
   const bool all = indices.empty();
-  for (std::size_t i = first; i < last; ++i) {
-    const Vec3& x = positions[all ? i : indices[i]];
-    if (!x.allFinite()) continue;
-    const std::array<float, 3> g = map.Coord(x);
-    Vec3i block;
-    const std::uint32_t key = map.KeyOf(g, &block);
-    if (nt > 1 && int(key % std::uint32_t(nt)) != t) continue;
-    std::int32_t& s = slot[key];
-    if (s < 0) {
-      s = static_cast<std::int32_t>(reach->size());
-      seen->push_back(key);
-      reach->push_back(0);
-      pool->resize(pool->size() + kScatterNodes, 0.f);
+  // Batches of kBatch particles: coordinates and weights in loops the compiler vectorises (the
+  // same arithmetic as SplatParticle), then one particle at a time into its buffer.
+  constexpr int kBatch = 16;
+  alignas(32) Real p[3][kBatch];
+  alignas(32) float w[3][3][kBatch];
+  alignas(32) int base[3][kBatch], finite[kBatch];
+  for (std::size_t i0 = first; i0 < last; i0 += kBatch) {
+    const int nb = static_cast<int>(std::min<std::size_t>(kBatch, last - i0));
+    for (int b = 0; b < kBatch; ++b) {
+      const std::size_t i = i0 + std::min(b, nb - 1);
+      const Vec3& x = positions[all ? i : indices[i]];
+      for (int a = 0; a < 3; ++a) p[a][b] = x(a);
     }
-    (*reach)[s] |= static_cast<std::uint8_t>(
-        SplatParticle(g, block * kW, pool->data() + std::size_t(s) * kScatterNodes));
+    for (int b = 0; b < kBatch; ++b)
+      finite[b] = std::isfinite(p[0][b]) & std::isfinite(p[1][b]) & std::isfinite(p[2][b]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < kBatch; ++b) {
+        // map.Coord, with non-finite coordinates (skipped below) replaced by 0.
+        const float g = map.AxisCoord(finite[b] ? p[a][b] : Real(0), a);
+        base[a][b] = AxisWeights(g, &w[a][0][b], &w[a][1][b], &w[a][2][b]);
+      }
+    for (int b = 0; b < nb; ++b) {
+      if (!finite[b]) continue;
+      const Vec3i block(base[0][b] >> kFieldBlockBits, base[1][b] >> kFieldBlockBits,
+                        base[2][b] >> kFieldBlockBits);
+      const std::uint32_t key = map.KeyOfBlock(block);
+      if (nt > 1 && int(key % std::uint32_t(nt)) != t) continue;
+      std::int32_t& s = slot[key];
+      if (s < 0) {
+        s = static_cast<std::int32_t>(reach->size());
+        seen->push_back(key);
+        reach->push_back(0);
+        pool->resize(pool->size() + kScatterNodes, 0.f);
+      }
+      const float pw[3][3] = {{w[0][0][b], w[0][1][b], w[0][2][b]},
+                              {w[1][0][b], w[1][1][b], w[1][2][b]},
+                              {w[2][0][b], w[2][1][b], w[2][2][b]}};
+      const int lb[3] = {base[0][b] & (kW - 1), base[1][b] & (kW - 1), base[2][b] & (kW - 1)};
+      (*reach)[s] |= static_cast<std::uint8_t>(AddStencil(pw, lb, pool->data() + std::size_t(s) * kScatterNodes));
+    }
   }
 }
 
