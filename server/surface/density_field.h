@@ -70,9 +70,9 @@ class DensityField {
   // Blocks are allocated where phi may be nonzero and sampled exactly where a node within 2
   // nodes of the block may lie on the other side of `iso` from another; elsewhere (never read
   // by marching cubes: no crossed edge or normal stencil reaches them) a block holds a bound:
-  // the smallest coarse value around it (all nodes >= iso) or 0 (all nodes < iso). So the
-  // iso-surface and its normals are those of phi. Coarse-to-fine work: the blocks near the
-  // surface only. `cancelled` as in Splat. Implemented in field_resample.cc.
+  // the smallest coarse value of a neighbourhood of it (all nodes >= iso) or 0 (all nodes <
+  // iso). So the iso-surface and its normals are those of phi. Coarse-to-fine work: the blocks
+  // near the surface only. `cancelled` as in Splat. Implemented in field_resample.cc.
   bool Resample(const DensityField& coarse, float iso, const CancelFn& cancelled = nullptr);
 
   Real cell_size() const { return h_; }      // h (m)
@@ -129,6 +129,8 @@ class DensityField {
   std::vector<float> block_min_;           // per slot
   // Resample scratch: candidate blocks' classes (0 outside, 1 sampled, 2 inside).
   std::vector<std::uint8_t> class_;
+  // Resample scratch: the coarse field's bounds per 2 x 2 x 2 node cell of each block.
+  std::vector<std::array<float, 2>> sub_bounds_;
 
   // Binning scratch.
   std::vector<std::uint32_t> keys_;        // per input particle: block key, then slot

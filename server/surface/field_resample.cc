@@ -1,8 +1,10 @@
 // DensityField::Resample: samples phi(x) = sum_i c_i N(x / a - i) of a coarse field on this
 // field's grid (density_field.h). Per fine block: the coarse nodes whose B-spline reaches the
-// block and a 2-node margin around it are gathered into a small dense box; their smallest and
-// largest values bound phi there (phi is a convex combination of them), which decides whether
-// the block needs its samples; if so, three separable passes (z, y, x) of 3 taps each.
+// block and a 2-node margin around it (the box) bound phi there (phi is a convex combination of
+// them), which decides whether the block needs its samples. Cheapest first: the bounds of the
+// coarse blocks overlapping the box, then those of their 2 x 2 x 2 node cells overlapping it,
+// then the box itself, gathered into a small dense array; if the block needs samples, three
+// separable passes (z, y, x) of 3 taps each.
 #include <omp.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@ namespace {
 constexpr int kW = kFieldBlockWidth;
 constexpr int kMargin = 2;  // nodes around a block whose side of iso matters to marching cubes
 constexpr int kMinParallelBlocks = 64;
+constexpr int kSub = kW / 2;  // 2 x 2 x 2 node cells per coarse block edge
 
 // Coarse stencil of one fine node along one axis: base coarse node (world index) and the
 // three quadratic B-spline weights of nodes base, base + 1, base + 2.
@@ -132,6 +135,23 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   block_min_.resize(num);
   class_.resize(num);
 
+  // Bounds of each coarse block's 2 x 2 x 2 node cells (kSub^3 per block, z fastest).
+  sub_bounds_.resize(std::size_t(coarse.num_blocks()) * kSub * kSub * kSub);
+  for (int cs = 0; cs < coarse.num_blocks(); ++cs) {
+    const float* v = coarse.block_values(cs);
+    std::array<float, 2>* out = sub_bounds_.data() + std::size_t(cs) * kSub * kSub * kSub;
+    for (int q = 0; q < kSub * kSub * kSub; ++q) {
+      const int si = 2 * (q / (kSub * kSub)), sj = 2 * ((q / kSub) % kSub), sk = 2 * (q % kSub);
+      float lo_v = v[FieldNodeInBlock(si, sj, sk)], hi_v = lo_v;
+      for (int d = 1; d < 8; ++d) {
+        const float x = v[FieldNodeInBlock(si + (d >> 2), sj + ((d >> 1) & 1), sk + (d & 1))];
+        lo_v = std::min(lo_v, x);
+        hi_v = std::max(hi_v, x);
+      }
+      out[q] = {lo_v, hi_v};
+    }
+  }
+
   // Taps per block coordinate and axis (they depend on that coordinate only).
   std::vector<AxisTaps> axis_taps[3];
   for (int a = 0; a < 3; ++a) {
@@ -167,6 +187,34 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
             mx = std::max(mx, cs < 0 ? 0.f : coarse.block_max(cs));
           }
       std::uint8_t cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
+      if (cls == 1) {
+        // Then from the bounds of the coarse 2 x 2 x 2 cells overlapping the box.
+        mn = std::numeric_limits<float>::max(), mx = 0;
+        const int* cs = cslots.data();
+        for (int bi = blo(0); bi <= bhi(0); ++bi)
+          for (int bj = blo(1); bj <= bhi(1); ++bj)
+            for (int bk = blo(2); bk <= bhi(2); ++bk, ++cs) {
+              if (*cs < 0) {
+                mn = 0;
+                continue;
+              }
+              Vec3i q0, q1;  // cell range of this coarse block the box overlaps
+              const Vec3i b(bi, bj, bk);
+              for (int a = 0; a < 3; ++a) {
+                q0(a) = std::max(0, lo(a) + cshift - b(a) * kW) >> 1;
+                q1(a) = std::min(kW - 1, lo(a) + dim(a) - 1 + cshift - b(a) * kW) >> 1;
+              }
+              const std::array<float, 2>* sub = sub_bounds_.data() + std::size_t(*cs) * kSub * kSub * kSub;
+              for (int i = q0(0); i <= q1(0); ++i)
+                for (int j = q0(1); j <= q1(1); ++j)
+                  for (int k = q0(2); k <= q1(2); ++k) {
+                    const std::array<float, 2>& bound = sub[(i * kSub + j) * kSub + k];
+                    mn = std::min(mn, bound[0]);
+                    mx = std::max(mx, bound[1]);
+                  }
+            }
+        cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
+      }
       if (cls == 1) {
         // Gather the coarse box, one coarse block at a time (the slots found above).
         const std::size_t box_size = std::size_t(dim.prod());
