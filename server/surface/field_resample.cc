@@ -40,11 +40,11 @@ inline Tap TapAt(long long node, double ratio) {  // ratio = h / a
   return t;
 }
 
-// The taps of the kW nodes of one block coordinate along one axis, and the coarse range [lo,
-// lo + dim) that covers them and the margin.
+// The taps of the kW nodes of one block coordinate along one axis, the coarse range [lo,
+// lo + dim) that covers them and the margin, and [slo, slo + sdim) that covers them.
 struct AxisTaps {
   Tap taps[kW];
-  int lo, dim;
+  int lo, dim, slo, sdim;
 };
 
 AxisTaps AxisTapsAt(long long first_node, double ratio) {
@@ -52,34 +52,35 @@ AxisTaps AxisTapsAt(long long first_node, double ratio) {
   for (int m = 0; m < kW; ++m) t.taps[m] = TapAt(first_node + m, ratio);
   t.lo = TapAt(first_node - kMargin, ratio).base;
   t.dim = TapAt(first_node + kW - 1 + kMargin, ratio).base + 3 - t.lo;
+  t.slo = t.taps[0].base;
+  t.sdim = t.taps[kW - 1].base + 3 - t.slo;
   return t;
 }
 
-// phi at a block's nodes from its coarse box (z fastest): z, then y, then x, 3 taps each.
-// The z pass is a product with a dim(2) x kW matrix of the taps (zeros elsewhere), one
-// kW-wide update per box node, which adds each output's taps in the same order as a 3-tap sum.
-void SampleBlock(const float* box, const Vec3i& dim, const AxisTaps* const taps[3], float* zmat,
-                 float* pass_z, float* pass_y, float* out) {
-  (void)zmat;
+// phi at a block's nodes from the coarse nodes they read, [slo, slo + sdim) per axis (`dim`,
+// z fastest): z, then y, then x, 3 taps each. The taps are copied: read through the pointers,
+// they would be reloaded on every store.
+void SampleBlock(const float* box, const Vec3i& dim, const AxisTaps* const taps[3], float* pass_z,
+                 float* pass_y, float* out) {
   for (int r = 0; r < dim(0) * dim(1); ++r) {
     const float* row = box + std::size_t(r) * dim(2);
     float* o = pass_z + std::size_t(r) * kW;
     for (int m = 0; m < kW; ++m) {
       const Tap t = taps[2]->taps[m];
-      const float* v = row + (t.base - taps[2]->lo);
+      const float* v = row + (t.base - taps[2]->slo);
       o[m] = t.w[0] * v[0] + t.w[1] * v[1] + t.w[2] * v[2];
     }
   }
   for (int i = 0; i < dim(0); ++i)
     for (int mj = 0; mj < kW; ++mj) {
       const Tap t = taps[1]->taps[mj];
-      const float* r = pass_z + (std::size_t(i) * dim(1) + (t.base - taps[1]->lo)) * kW;
+      const float* r = pass_z + (std::size_t(i) * dim(1) + (t.base - taps[1]->slo)) * kW;
       float* o = pass_y + (std::size_t(i) * kW + mj) * kW;
       for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
     }
   for (int mi = 0; mi < kW; ++mi) {
     const Tap t = taps[0]->taps[mi];
-    const float* r = pass_y + std::size_t(t.base - taps[0]->lo) * kW * kW;
+    const float* r = pass_y + std::size_t(t.base - taps[0]->slo) * kW * kW;
     float* o = out + FieldNodeInBlock(mi, 0, 0);
     for (int q = 0; q < kW * kW; ++q) o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
   }
@@ -162,7 +163,7 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   bool stopped = false;
 #pragma omp parallel if (num >= kMinParallelBlocks)
   {
-    std::vector<float> box, zmat, pass_z, pass_y;  // per thread, kept for the call
+    std::vector<float> box, pass_z, pass_y;  // per thread, kept for the call
     std::vector<int> cslots;                 // coarse blocks overlapping the box, z fastest
     SlabbedFor(num, 4, cancelled, &stopped, [&](int slot) {
       float* out = values_.data() + std::size_t(slot) * kFieldBlockNodes;
@@ -170,6 +171,7 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
       const AxisTaps* const taps[3] = {&axis_taps[0][coords_[slot](0)], &axis_taps[1][coords_[slot](1)],
                                        &axis_taps[2][coords_[slot](2)]};
       const Vec3i lo(taps[0]->lo, taps[1]->lo, taps[2]->lo), dim(taps[0]->dim, taps[1]->dim, taps[2]->dim);
+      const Vec3i sdim(taps[0]->sdim, taps[1]->sdim, taps[2]->sdim);
       // Bounds from the coarse blocks' own bounds first: most blocks end here.
       float mn = std::numeric_limits<float>::max(), mx = 0;
       Vec3i blo, bhi;
@@ -216,9 +218,10 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       }
       if (cls == 1) {
-        // Gather the coarse box, one coarse block at a time (the slots found above).
-        const std::size_t box_size = std::size_t(dim.prod());
-        box.resize(box_size);
+        // Needs samples: gather the coarse nodes they read, one coarse block at a time (the
+        // slots found above).
+        const Vec3i slo(taps[0]->slo, taps[1]->slo, taps[2]->slo);
+        box.resize(std::size_t(sdim.prod()));
         const int* cs = cslots.data();
         for (int bi = blo(0); bi <= bhi(0); ++bi)
           for (int bj = blo(1); bj <= bhi(1); ++bj)
@@ -226,26 +229,23 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
               Vec3i r0, r1;  // box range this coarse block covers
               const Vec3i b(bi, bj, bk);
               for (int a = 0; a < 3; ++a) {
-                r0(a) = std::max(0, b(a) * kW - cshift - lo(a));
-                r1(a) = std::min(dim(a), (b(a) + 1) * kW - cshift - lo(a));
+                r0(a) = std::max(0, b(a) * kW - cshift - slo(a));
+                r1(a) = std::min(sdim(a), (b(a) + 1) * kW - cshift - slo(a));
               }
               const int run = r1(2) - r0(2);
+              if (run <= 0) continue;
               for (int i = r0(0); i < r1(0); ++i)
                 for (int j = r0(1); j < r1(1); ++j) {
-                  float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2) + r0(2);
+                  float* row = box.data() + (std::size_t(i) * sdim(1) + j) * sdim(2) + r0(2);
                   if (*cs < 0) {
                     CopyRun(kZeros, run, row);
                     continue;
                   }
-                  const int ci = lo(0) + i + cshift, cj = lo(1) + j + cshift, ck = lo(2) + r0(2) + cshift;
+                  const int ci = slo(0) + i + cshift, cj = slo(1) + j + cshift, ck = slo(2) + r0(2) + cshift;
                   CopyRun(coarse.block_values(*cs) + FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1)),
                           run, row);
                 }
             }
-        const Eigen::Map<const Eigen::ArrayXf> all(box.data(), Eigen::Index(box_size));
-        mn = all.minCoeff();
-        mx = all.maxCoeff();
-        cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       }
       class_[slot] = cls;
       if (cls != 1) {
@@ -254,10 +254,9 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         block_min_[slot] = block_max_[slot] = fill;
         return;
       }
-      zmat.resize(std::size_t(dim(2)) * kW);
-      pass_z.resize(std::size_t(dim(0)) * dim(1) * kW);
-      pass_y.resize(std::size_t(dim(0)) * kW * kW);
-      SampleBlock(box.data(), dim, taps, zmat.data(), pass_z.data(), pass_y.data(), out);
+      pass_z.resize(std::size_t(sdim(0)) * sdim(1) * kW);
+      pass_y.resize(std::size_t(sdim(0)) * kW * kW);
+      SampleBlock(box.data(), sdim, taps, pass_z.data(), pass_y.data(), out);
       const Eigen::Map<const Eigen::Array<float, kFieldBlockNodes, 1>> samples(out);
       block_min_[slot] = samples.minCoeff();
       block_max_[slot] = std::max(samples.maxCoeff(), 0.f);
