@@ -403,6 +403,10 @@ bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const
       }
       SplatOwned(map, positions, indices, first, std::min(n, first + run), t, nt, slot_of_key_.data(),
                  &pools_[t], &pool_reach_[t], &new_keys_[t]);
+      // Every thread has read stopped[0] before the next check writes it.
+      if (cancelled) {
+#pragma omp barrier
+      }
     }
 #pragma omp barrier
     // Particle blocks in key order, their buffers in their owners' pools.

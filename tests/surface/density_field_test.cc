@@ -141,6 +141,32 @@ TEST(DensityFieldTest, SplatInOrderIsSplatBitwise) {
   omp_set_num_threads(saved);
 }
 
+// SplatInOrder's interrupt: one check per run of 2^18 particles and per slab of grid blocks,
+// the same number for any thread count; answered true, no field is left.
+TEST(DensityFieldTest, SplatInOrderChecksTheSameForAnyThreadCountAndStops) {
+  const std::vector<Vec3> x = RandomPositions(600000, 0.1, 0.9, 13);
+  const int saved = omp_get_max_threads();
+  int calls[2] = {0, 0};
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    DensityField field;
+    field.Configure(Vec3(1, 1, 1), 32);
+    int& count = calls[threads - 1];
+    ASSERT_TRUE(field.SplatInOrder(x, {}, [&] { return ++count < 0; }));
+    // Stopped at the second check (the second run of particles): false, empty.
+    int seen = 0;
+    EXPECT_FALSE(field.SplatInOrder(x, {}, [&] { return ++seen == 2; }));
+    EXPECT_EQ(field.num_blocks(), 0);
+    EXPECT_EQ(seen, 2);
+    // And the field is whole again afterwards.
+    ASSERT_TRUE(field.SplatInOrder(x));
+    EXPECT_GT(field.num_blocks(), 0);
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(calls[0], calls[1]);
+  EXPECT_GE(calls[0], 3 + 1);  // ceil(600000 / 2^18) runs, then at least one slab
+}
+
 TEST(DensityFieldTest, ClampsOutsidePositionsAndSkipsNonFinite) {
   DensityField field;
   field.Configure(Vec3(1, 1, 1), 16);
