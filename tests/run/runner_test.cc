@@ -157,8 +157,9 @@ TEST(RunnerTest, InterruptAtItsKthCheckEndsTheRunThere) {
   });
   ASSERT_EQ(calls.size(), std::size_t(kLast + 1));
   // One check before the run, one before each advance, one per substep; the rest are the
-  // mesher's: per object one before it and one for each of its 5 block passes (splat 2,
-  // resample 1, marching cubes 2; one slab each at this size).
+  // mesher's: per object one before it and one for each of its 5 slabbed passes (splat 2: the
+  // particles in runs of 2^18 and the sum over blocks; resample 1, marching cubes 2; one slab
+  // or run each at this size).
   constexpr int kMesherChecks = 2 * (1 + 5);
   EXPECT_EQ(calls[0], 1 + kMesherChecks);
   for (int f = 1; f <= kLast; ++f)
