@@ -1,8 +1,10 @@
 // DensityField::Resample: samples phi(x) = sum_i c_i N(x / a - i) of a coarse field on this
 // field's grid (density_field.h). Per fine block: the coarse nodes whose B-spline reaches the
-// block and a 2-node margin around it are gathered into a small dense box; their smallest and
-// largest values bound phi there (phi is a convex combination of them), which decides whether
-// the block needs its samples; if so, three separable passes (z, y, x) of 3 taps each.
+// block and a 2-node margin around it (the box) bound phi there (phi is a convex combination of
+// them), which decides whether the block needs its samples. Cheapest first: the bounds of the
+// coarse blocks overlapping the box, then those of their 2 x 2 x 2 node cells overlapping it,
+// then the box itself, gathered into a small dense array; if the block needs samples, three
+// separable passes (z, y, x) of 3 taps each.
 #include <omp.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@ namespace {
 constexpr int kW = kFieldBlockWidth;
 constexpr int kMargin = 2;  // nodes around a block whose side of iso matters to marching cubes
 constexpr int kMinParallelBlocks = 64;
+constexpr int kSub = kW / 2;  // 2 x 2 x 2 node cells per coarse block edge
 
 // Coarse stencil of one fine node along one axis: base coarse node (world index) and the
 // three quadratic B-spline weights of nodes base, base + 1, base + 2.
@@ -36,6 +39,62 @@ inline Tap TapAt(long long node, double ratio) {  // ratio = h / a
   t.w[2] = 0.5f * (f - 0.5f) * (f - 0.5f);
   return t;
 }
+
+// The taps of the kW nodes of one block coordinate along one axis, the coarse range [lo,
+// lo + dim) that covers them and the margin, and [slo, slo + sdim) that covers them.
+struct AxisTaps {
+  Tap taps[kW];
+  int lo, dim, slo, sdim;
+};
+
+AxisTaps AxisTapsAt(long long first_node, double ratio) {
+  AxisTaps t;
+  for (int m = 0; m < kW; ++m) t.taps[m] = TapAt(first_node + m, ratio);
+  t.lo = TapAt(first_node - kMargin, ratio).base;
+  t.dim = TapAt(first_node + kW - 1 + kMargin, ratio).base + 3 - t.lo;
+  t.slo = t.taps[0].base;
+  t.sdim = t.taps[kW - 1].base + 3 - t.slo;
+  return t;
+}
+
+// phi at a block's nodes from the coarse nodes they read, [slo, slo + sdim) per axis (`dim`,
+// z fastest): z, then y, then x, 3 taps each. The taps are copied: read through the pointers,
+// they would be reloaded on every store.
+void SampleBlock(const float* box, const Vec3i& dim, const AxisTaps* const taps[3], float* pass_z,
+                 float* pass_y, float* out) {
+  for (int r = 0; r < dim(0) * dim(1); ++r) {
+    const float* row = box + std::size_t(r) * dim(2);
+    float* o = pass_z + std::size_t(r) * kW;
+    for (int m = 0; m < kW; ++m) {
+      const Tap t = taps[2]->taps[m];
+      const float* v = row + (t.base - taps[2]->slo);
+      o[m] = t.w[0] * v[0] + t.w[1] * v[1] + t.w[2] * v[2];
+    }
+  }
+  for (int i = 0; i < dim(0); ++i)
+    for (int mj = 0; mj < kW; ++mj) {
+      const Tap t = taps[1]->taps[mj];
+      const float* r = pass_z + (std::size_t(i) * dim(1) + (t.base - taps[1]->slo)) * kW;
+      float* o = pass_y + (std::size_t(i) * kW + mj) * kW;
+      for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
+    }
+  for (int mi = 0; mi < kW; ++mi) {
+    const Tap t = taps[0]->taps[mi];
+    const float* r = pass_y + std::size_t(t.base - taps[0]->slo) * kW * kW;
+    float* o = out + FieldNodeInBlock(mi, 0, 0);
+    for (int q = 0; q < kW * kW; ++q) o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
+  }
+}
+
+// Copies n floats with fixed-size moves (a loop here would become a call to memcpy).
+inline void CopyRun(const float* src, int n, float* dst) {
+  int k = 0;
+  for (; k + 4 <= n; k += 4) std::memcpy(dst + k, src + k, 4 * sizeof(float));
+  if (n - k >= 2) std::memcpy(dst + k, src + k, 2 * sizeof(float)), k += 2;
+  if (k < n) dst[k] = src[k];
+}
+
+constexpr float kZeros[kW] = {};  // a run of a missing coarse block
 
 }  // namespace
 
@@ -77,21 +136,42 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   block_min_.resize(num);
   class_.resize(num);
 
+  // Bounds of each coarse block's 2 x 2 x 2 node cells (kSub^3 per block, z fastest).
+  sub_bounds_.resize(std::size_t(coarse.num_blocks()) * kSub * kSub * kSub);
+  for (int cs = 0; cs < coarse.num_blocks(); ++cs) {
+    const float* v = coarse.block_values(cs);
+    std::array<float, 2>* out = sub_bounds_.data() + std::size_t(cs) * kSub * kSub * kSub;
+    for (int q = 0; q < kSub * kSub * kSub; ++q) {
+      const int si = 2 * (q / (kSub * kSub)), sj = 2 * ((q / kSub) % kSub), sk = 2 * (q % kSub);
+      float lo_v = v[FieldNodeInBlock(si, sj, sk)], hi_v = lo_v;
+      for (int d = 1; d < 8; ++d) {
+        const float x = v[FieldNodeInBlock(si + (d >> 2), sj + ((d >> 1) & 1), sk + (d & 1))];
+        lo_v = std::min(lo_v, x);
+        hi_v = std::max(hi_v, x);
+      }
+      out[q] = {lo_v, hi_v};
+    }
+  }
+
+  // Taps per block coordinate and axis (they depend on that coordinate only).
+  std::vector<AxisTaps> axis_taps[3];
+  for (int a = 0; a < 3; ++a) {
+    axis_taps[a].resize(blocks_(a));
+    for (int b = 0; b < blocks_(a); ++b) axis_taps[a][b] = AxisTapsAt(std::int64_t(b) * kW - shift, ratio);
+  }
+
   bool stopped = false;
 #pragma omp parallel if (num >= kMinParallelBlocks)
   {
     std::vector<float> box, pass_z, pass_y;  // per thread, kept for the call
+    std::vector<int> cslots;                 // coarse blocks overlapping the box, z fastest
     SlabbedFor(num, 4, cancelled, &stopped, [&](int slot) {
       float* out = values_.data() + std::size_t(slot) * kFieldBlockNodes;
-      const Vec3i n0 = coords_[slot] * kW - Vec3i::Constant(shift);  // world node of the corner
       // Taps of the block's nodes, and the coarse box that covers the block and its margin.
-      Tap taps[3][kW];
-      Vec3i lo, dim;
-      for (int a = 0; a < 3; ++a) {
-        for (int m = 0; m < kW; ++m) taps[a][m] = TapAt(n0(a) + m, ratio);
-        lo(a) = TapAt(n0(a) - kMargin, ratio).base;
-        dim(a) = TapAt(n0(a) + kW - 1 + kMargin, ratio).base + 3 - lo(a);
-      }
+      const AxisTaps* const taps[3] = {&axis_taps[0][coords_[slot](0)], &axis_taps[1][coords_[slot](1)],
+                                       &axis_taps[2][coords_[slot](2)]};
+      const Vec3i lo(taps[0]->lo, taps[1]->lo, taps[2]->lo), dim(taps[0]->dim, taps[1]->dim, taps[2]->dim);
+      const Vec3i sdim(taps[0]->sdim, taps[1]->sdim, taps[2]->sdim);
       // Bounds from the coarse blocks' own bounds first: most blocks end here.
       float mn = std::numeric_limits<float>::max(), mx = 0;
       Vec3i blo, bhi;
@@ -99,39 +179,73 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         blo(a) = (lo(a) + cshift) >> kFieldBlockBits;
         bhi(a) = (lo(a) + dim(a) - 1 + cshift) >> kFieldBlockBits;
       }
+      cslots.clear();
       for (int i = blo(0); i <= bhi(0); ++i)
         for (int j = blo(1); j <= bhi(1); ++j)
           for (int k = blo(2); k <= bhi(2); ++k) {
             const int cs = coarse.FindBlock(Vec3i(i, j, k));
+            cslots.push_back(cs);
             mn = std::min(mn, cs < 0 ? 0.f : coarse.block_min(cs));
             mx = std::max(mx, cs < 0 ? 0.f : coarse.block_max(cs));
           }
       std::uint8_t cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       if (cls == 1) {
-        // Gather the coarse box, row by row along z, one block lookup per run.
-        box.resize(std::size_t(dim.prod()));
-        for (int i = 0; i < dim(0); ++i)
-          for (int j = 0; j < dim(1); ++j) {
-            float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2);
-            const int ci = lo(0) + i + cshift, cj = lo(1) + j + cshift;
-            for (int k = 0; k < dim(2);) {
-              const int ck = lo(2) + k + cshift;
-              const int run = std::min(dim(2) - k, kW - (ck & (kW - 1)));
-              const int cs = coarse.FindBlock(Vec3i(ci >> kFieldBlockBits, cj >> kFieldBlockBits,
-                                                    ck >> kFieldBlockBits));
-              if (cs < 0) {
-                std::fill(row + k, row + k + run, 0.f);
-              } else {
-                const float* src = coarse.block_values(cs) +
-                                   FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1));
-                std::memcpy(row + k, src, sizeof(float) * run);
+        // Then from the bounds of the coarse 2 x 2 x 2 cells overlapping the box.
+        mn = std::numeric_limits<float>::max(), mx = 0;
+        const int* cs = cslots.data();
+        for (int bi = blo(0); bi <= bhi(0); ++bi)
+          for (int bj = blo(1); bj <= bhi(1); ++bj)
+            for (int bk = blo(2); bk <= bhi(2); ++bk, ++cs) {
+              if (*cs < 0) {
+                mn = 0;
+                continue;
               }
-              k += run;
+              Vec3i q0, q1;  // cell range of this coarse block the box overlaps
+              const Vec3i b(bi, bj, bk);
+              for (int a = 0; a < 3; ++a) {
+                q0(a) = std::max(0, lo(a) + cshift - b(a) * kW) >> 1;
+                q1(a) = std::min(kW - 1, lo(a) + dim(a) - 1 + cshift - b(a) * kW) >> 1;
+              }
+              const std::array<float, 2>* sub = sub_bounds_.data() + std::size_t(*cs) * kSub * kSub * kSub;
+              for (int i = q0(0); i <= q1(0); ++i)
+                for (int j = q0(1); j <= q1(1); ++j)
+                  for (int k = q0(2); k <= q1(2); ++k) {
+                    const std::array<float, 2>& bound = sub[(i * kSub + j) * kSub + k];
+                    mn = std::min(mn, bound[0]);
+                    mx = std::max(mx, bound[1]);
+                  }
             }
-          }
-        mn = *std::min_element(box.begin(), box.end());
-        mx = *std::max_element(box.begin(), box.end());
         cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
+      }
+      if (cls == 1) {
+        // Needs samples: gather the coarse nodes they read, one coarse block at a time (the
+        // slots found above).
+        const Vec3i slo(taps[0]->slo, taps[1]->slo, taps[2]->slo);
+        box.resize(std::size_t(sdim.prod()));
+        const int* cs = cslots.data();
+        for (int bi = blo(0); bi <= bhi(0); ++bi)
+          for (int bj = blo(1); bj <= bhi(1); ++bj)
+            for (int bk = blo(2); bk <= bhi(2); ++bk, ++cs) {
+              Vec3i r0, r1;  // box range this coarse block covers
+              const Vec3i b(bi, bj, bk);
+              for (int a = 0; a < 3; ++a) {
+                r0(a) = std::max(0, b(a) * kW - cshift - slo(a));
+                r1(a) = std::min(sdim(a), (b(a) + 1) * kW - cshift - slo(a));
+              }
+              const int run = r1(2) - r0(2);
+              if (run <= 0) continue;
+              for (int i = r0(0); i < r1(0); ++i)
+                for (int j = r0(1); j < r1(1); ++j) {
+                  float* row = box.data() + (std::size_t(i) * sdim(1) + j) * sdim(2) + r0(2);
+                  if (*cs < 0) {
+                    CopyRun(kZeros, run, row);
+                    continue;
+                  }
+                  const int ci = slo(0) + i + cshift, cj = slo(1) + j + cshift, ck = slo(2) + r0(2) + cshift;
+                  CopyRun(coarse.block_values(*cs) + FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1)),
+                          run, row);
+                }
+            }
       }
       class_[slot] = cls;
       if (cls != 1) {
@@ -140,39 +254,12 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
         block_min_[slot] = block_max_[slot] = fill;
         return;
       }
-      // phi at the block's nodes: z, then y, then x, 3 taps each.
-      pass_z.resize(std::size_t(dim(0)) * dim(1) * kW);
-      for (int i = 0; i < dim(0); ++i)
-        for (int j = 0; j < dim(1); ++j) {
-          const float* row = box.data() + (std::size_t(i) * dim(1) + j) * dim(2);
-          float* o = pass_z.data() + (std::size_t(i) * dim(1) + j) * kW;
-          for (int m = 0; m < kW; ++m) {
-            const Tap& t = taps[2][m];
-            const float* r = row + (t.base - lo(2));
-            o[m] = t.w[0] * r[0] + t.w[1] * r[1] + t.w[2] * r[2];
-          }
-        }
-      pass_y.resize(std::size_t(dim(0)) * kW * kW);
-      for (int i = 0; i < dim(0); ++i)
-        for (int mj = 0; mj < kW; ++mj) {
-          const Tap& t = taps[1][mj];
-          const float* r = pass_z.data() + (std::size_t(i) * dim(1) + (t.base - lo(1))) * kW;
-          float* o = pass_y.data() + (std::size_t(i) * kW + mj) * kW;
-          for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
-        }
-      float bmin = std::numeric_limits<float>::max(), bmax = 0;
-      for (int mi = 0; mi < kW; ++mi) {
-        const Tap& t = taps[0][mi];
-        const float* r = pass_y.data() + std::size_t(t.base - lo(0)) * kW * kW;
-        float* o = out + FieldNodeInBlock(mi, 0, 0);
-        for (int q = 0; q < kW * kW; ++q) {
-          o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
-          bmin = std::min(bmin, o[q]);
-          bmax = std::max(bmax, o[q]);
-        }
-      }
-      block_min_[slot] = bmin;
-      block_max_[slot] = bmax;
+      pass_z.resize(std::size_t(sdim(0)) * sdim(1) * kW);
+      pass_y.resize(std::size_t(sdim(0)) * kW * kW);
+      SampleBlock(box.data(), sdim, taps, pass_z.data(), pass_y.data(), out);
+      const Eigen::Map<const Eigen::Array<float, kFieldBlockNodes, 1>> samples(out);
+      block_min_[slot] = samples.minCoeff();
+      block_max_[slot] = std::max(samples.maxCoeff(), 0.f);
     });
   }
   if (!stopped) return true;
