@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -107,50 +108,74 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   const int shift = node_shift_;
   const int cshift = coarse.node_shift();
 
-  // Candidate blocks: every fine block some nonzero coarse block's B-splines reach.
-  for (int cs = 0; cs < coarse.num_blocks(); ++cs) {
-    if (coarse.block_max(cs) <= 0) continue;
-    const Vec3i lo_node = coarse.block_coord(cs) * kW - Vec3i::Constant(cshift);  // world
-    Vec3i lo, hi;
-    for (int a = 0; a < 3; ++a) {
-      const double u_lo = lo_node(a) - 1.5, u_hi = lo_node(a) + kW - 1 + 1.5;
-      const long long n_lo = static_cast<long long>(std::floor(u_lo * inv_ratio)) - 1;
-      const long long n_hi = static_cast<long long>(std::ceil(u_hi * inv_ratio)) + 1;
-      lo(a) = static_cast<int>(std::clamp<long long>((n_lo + shift) >> kFieldBlockBits, 0, blocks_(a) - 1));
-      hi(a) = static_cast<int>(std::clamp<long long>((n_hi + shift) >> kFieldBlockBits, 0, blocks_(a) - 1));
-    }
-    for (int i = lo(0); i <= hi(0); ++i)
-      for (int j = lo(1); j <= hi(1); ++j)
-        for (int k = lo(2); k <= hi(2); ++k) {
-          std::int32_t& slot = slot_of_key_[Key(Vec3i(i, j, k))];
-          if (slot != -1) continue;
-          slot = -2;
-          coords_.push_back(Vec3i(i, j, k));
-        }
-  }
-  std::sort(coords_.begin(), coords_.end(), [&](const Vec3i& a, const Vec3i& b) { return Key(a) < Key(b); });
-  const int num = static_cast<int>(coords_.size());
-  for (int s = 0; s < num; ++s) slot_of_key_[Key(coords_[s])] = s;
-  values_.resize(std::size_t(num) * kFieldBlockNodes);
-  block_max_.resize(num);
-  block_min_.resize(num);
-  class_.resize(num);
-
-  // Bounds of each coarse block's 2 x 2 x 2 node cells (kSub^3 per block, z fastest).
-  sub_bounds_.resize(std::size_t(coarse.num_blocks()) * kSub * kSub * kSub);
-  for (int cs = 0; cs < coarse.num_blocks(); ++cs) {
-    const float* v = coarse.block_values(cs);
-    std::array<float, 2>* out = sub_bounds_.data() + std::size_t(cs) * kSub * kSub * kSub;
-    for (int q = 0; q < kSub * kSub * kSub; ++q) {
-      const int si = 2 * (q / (kSub * kSub)), sj = 2 * ((q / kSub) % kSub), sk = 2 * (q % kSub);
-      float lo_v = v[FieldNodeInBlock(si, sj, sk)], hi_v = lo_v;
-      for (int d = 1; d < 8; ++d) {
-        const float x = v[FieldNodeInBlock(si + (d >> 2), sj + ((d >> 1) & 1), sk + (d & 1))];
-        lo_v = std::min(lo_v, x);
-        hi_v = std::max(hi_v, x);
+  // Candidate blocks: every fine block some nonzero coarse block's B-splines reach. Each thread
+  // lists the blocks it marks first (a static share of the coarse blocks), sorts them by key,
+  // and the sorted lists are merged: the slots (key order) are independent of the threads.
+  const int num_coarse = coarse.num_blocks();
+  std::vector<std::vector<Vec3i>> lists(omp_get_max_threads());
+  const auto by_key = [&](const Vec3i& a, const Vec3i& b) { return Key(a) < Key(b); };
+  int num = 0;
+  sub_bounds_.resize(std::size_t(num_coarse) * kSub * kSub * kSub);
+#pragma omp parallel if (num_coarse >= kMinParallelBlocks)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    std::vector<Vec3i>& list = lists[t];
+#pragma omp for schedule(static) nowait
+    for (int cs = 0; cs < num_coarse; ++cs) {
+      if (coarse.block_max(cs) <= 0) continue;
+      const Vec3i lo_node = coarse.block_coord(cs) * kW - Vec3i::Constant(cshift);  // world
+      Vec3i lo, hi;
+      for (int a = 0; a < 3; ++a) {
+        const double u_lo = lo_node(a) - 1.5, u_hi = lo_node(a) + kW - 1 + 1.5;
+        const long long n_lo = static_cast<long long>(std::floor(u_lo * inv_ratio)) - 1;
+        const long long n_hi = static_cast<long long>(std::ceil(u_hi * inv_ratio)) + 1;
+        lo(a) = static_cast<int>(std::clamp<long long>((n_lo + shift) >> kFieldBlockBits, 0, blocks_(a) - 1));
+        hi(a) = static_cast<int>(std::clamp<long long>((n_hi + shift) >> kFieldBlockBits, 0, blocks_(a) - 1));
       }
-      out[q] = {lo_v, hi_v};
+      for (int i = lo(0); i <= hi(0); ++i)
+        for (int j = lo(1); j <= hi(1); ++j)
+          for (int k = lo(2); k <= hi(2); ++k) {
+            std::atomic_ref<std::int32_t> mark(slot_of_key_[Key(Vec3i(i, j, k))]);
+            std::int32_t expected = -1;
+            if (mark.load(std::memory_order_relaxed) == -1 &&
+                mark.compare_exchange_strong(expected, -2, std::memory_order_relaxed))
+              list.push_back(Vec3i(i, j, k));
+          }
     }
+    std::sort(list.begin(), list.end(), by_key);
+    // Bounds of each coarse block's 2 x 2 x 2 node cells (kSub^3 per block, z fastest).
+#pragma omp for schedule(static)
+    for (int cs = 0; cs < num_coarse; ++cs) {
+      const float* v = coarse.block_values(cs);
+      std::array<float, 2>* out = sub_bounds_.data() + std::size_t(cs) * kSub * kSub * kSub;
+      for (int q = 0; q < kSub * kSub * kSub; ++q) {
+        const int si = 2 * (q / (kSub * kSub)), sj = 2 * ((q / kSub) % kSub), sk = 2 * (q % kSub);
+        float lo_v = v[FieldNodeInBlock(si, sj, sk)], hi_v = lo_v;
+        for (int d = 1; d < 8; ++d) {
+          const float x = v[FieldNodeInBlock(si + (d >> 2), sj + ((d >> 1) & 1), sk + (d & 1))];
+          lo_v = std::min(lo_v, x);
+          hi_v = std::max(hi_v, x);
+        }
+        out[q] = {lo_v, hi_v};
+      }
+    }
+#pragma omp single
+    {
+      coords_.swap(lists[0]);
+      std::vector<Vec3i> merged;
+      for (int s = 1; s < nt; ++s) {
+        merged.resize(coords_.size() + lists[s].size());
+        std::merge(coords_.begin(), coords_.end(), lists[s].begin(), lists[s].end(), merged.begin(), by_key);
+        coords_.swap(merged);
+      }
+      num = static_cast<int>(coords_.size());
+      values_.resize(std::size_t(num) * kFieldBlockNodes);
+      block_max_.resize(num);
+      block_min_.resize(num);
+      class_.resize(num);
+    }
+#pragma omp for schedule(static)
+    for (int s = 0; s < num; ++s) slot_of_key_[Key(coords_[s])] = s;
   }
 
   // Taps per block coordinate and axis (they depend on that coordinate only).
