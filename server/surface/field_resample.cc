@@ -190,7 +190,9 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   {
     std::vector<float> box, pass_z, pass_y;  // per thread, kept for the call
     std::vector<int> cslots;                 // coarse blocks overlapping the box, z fastest
-    SlabbedFor(num, 4, cancelled, &stopped, [&](int slot) {
+    // Runs of 32 blocks per grab: with 4, threads wrote neighbouring slots' bounds and classes
+    // (the same cache lines) all the time.
+    SlabbedFor(num, 32, cancelled, &stopped, [&](int slot) {
       float* out = values_.data() + std::size_t(slot) * kFieldBlockNodes;
       // Taps of the block's nodes, and the coarse box that covers the block and its margin.
       const AxisTaps* const taps[3] = {&axis_taps[0][coords_[slot](0)], &axis_taps[1][coords_[slot](1)],
