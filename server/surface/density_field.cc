@@ -155,7 +155,12 @@ MPM_SURFACE_KERNEL void SplatOwned(const GridMap& map, std::span<const Vec3> pos
                               {w[1][0][b], w[1][1][b], w[1][2][b]},
                               {w[2][0][b], w[2][1][b], w[2][2][b]}};
       const int lb[3] = {base[0][b] & (kW - 1), base[1][b] & (kW - 1), base[2][b] & (kW - 1)};
-      (*reach)[s] |= static_cast<std::uint8_t>(AddStencil(pw, lb, pool->data() + std::size_t(s) * kScatterNodes));
+      const std::uint8_t bits =
+          static_cast<std::uint8_t>(AddStencil(pw, lb, pool->data() + std::size_t(s) * kScatterNodes));
+      // Written only when it changes (rarely): the threads' small reach arrays may share a
+      // cache line, and a write per particle would make the other thread's line bounce.
+      std::uint8_t& r = (*reach)[s];
+      if ((r | bits) != r) r |= bits;
     }
   }
 }
