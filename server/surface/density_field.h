@@ -139,8 +139,6 @@ class DensityField {
   std::vector<float> values_;              // kFieldBlockNodes per slot
   std::vector<float> block_max_;           // per slot
   std::vector<float> block_min_;           // per slot
-  // Resample scratch: candidate blocks' classes (0 outside, 1 sampled, 2 inside).
-  std::vector<std::uint8_t> class_;
   // SplatEllipsoids scratch: per slot its particles (CSR, input order).
   std::vector<std::uint32_t> pair_begin_, pairs_;
   // Resample scratch: the coarse field's bounds per 2 x 2 x 2 node cell of each block.

@@ -172,7 +172,6 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
       values_.resize(std::size_t(num) * kFieldBlockNodes);
       block_max_.resize(num);
       block_min_.resize(num);
-      class_.resize(num);
     }
 #pragma omp for schedule(static)
     for (int s = 0; s < num; ++s) slot_of_key_[Key(coords_[s])] = s;
@@ -274,7 +273,6 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
                 }
             }
       }
-      class_[slot] = cls;
       if (cls != 1) {
         const float fill = cls == 2 ? mn : 0.f;
         std::fill(out, out + kFieldBlockNodes, fill);

@@ -5,7 +5,7 @@
         out/default 60 120 [--png-dir DIR] [--prefix render_] [--samples 64] \
         [--resolution 960 540] [--engine cycles|eevee] [--domain X Y Z] \
         [--view-height 0.45] [--save FILE.blend]
-    scripts/render.sh out/default 60 120 --png-dir docs/images --prefix default-frame-
+    scripts/render.sh out/default 60 120 --png-dir client/python/examples/renders --prefix default-frame-
 
 DIR is a folder `mpmctl run --out` or `mpmctl frames --meshes` wrote (manifest.json and
 frame_XXXX_<object>.obj, the default --format obj). Only the meshes of the given frames are
