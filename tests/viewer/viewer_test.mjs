@@ -274,7 +274,9 @@ async function main() {
   check(/PAUSED|QUEUED|BUILDING|RUNNING/.test(rowText) && rowText.includes('test=viewer'),
         'the row has the state and the label', rowText.replace(/\s+/g, ' '));
   await pageShot(page, '01-sessions');
-  await row.click();
+  // Clicked inside the page on the row as it is now: the list is re-rendered every second, so
+  // a handle from waitForSelector may already be detached (seen once in CI).
+  await page.$eval(`tr[data-session="${id}"]`, (e) => e.click());
   const opened = await waitFor(async () => { const s = await vs(page); return s.session && s.session.id === id; }, 15000);
   require_(!!opened, 'clicking the row opens the session');
   let r = await run([MPMCTL, '--server', server, 'resume', id]);
