@@ -46,6 +46,21 @@ inline NodeRow LoadHalfRow(const Real* p) {
 }
 inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
 
+// The row with its 4th node's lanes zeroed (exactly, whatever they held).
+inline NodeRow DropFourthNode(const NodeRow& row) {
+  constexpr NodeLaneBit k1 = ~NodeLaneBit(0);
+  constexpr NodeRowBits kFirstThree{k1, k1, k1, k1, k1, k1, k1, k1, k1, k1, k1, k1, 0, 0, 0, 0};
+  return reinterpret_cast<NodeRow>(reinterpret_cast<NodeRowBits>(row) & kFirstThree);
+}
+
+// The sum of a row's 4 nodes, lane by lane: (n0 + n2) + (n1 + n3).
+inline NodeLanes SumNodes(const NodeRow& row) {
+  typedef Real NodePair __attribute__((vector_size(8 * sizeof(Real))));
+  const NodePair pair = __builtin_shufflevector(row, row, 0, 1, 2, 3, 4, 5, 6, 7) +
+                        __builtin_shufflevector(row, row, 8, 9, 10, 11, 12, 13, 14, 15);
+  return __builtin_shufflevector(pair, pair, 0, 1, 2, 3) + __builtin_shufflevector(pair, pair, 4, 5, 6, 7);
+}
+
 // Each node's mass (lane 3, 7, 11, 15) in all four of its lanes. GCC and clang (the fuzz build)
 // spell the shuffle differently.
 inline NodeRow MassLanes(const NodeRow& row) {

@@ -36,8 +36,12 @@ constexpr int kLocal = kScatterWidth;
 
 // (momentum or velocity xyz, mass) per node of a particle block's neighbourhood.
 using LocalBuffer = Vec4[kLocal][kLocal][kScatterPitch];
-// G2P's gathered velocities, unpadded: the per-particle loads are single nodes.
-using GatherBuffer = Vec4[kLocal][kLocal][kLocal];
+// G2P's gathered velocities, unpadded, plus one node: a particle's loads are 4-node rows
+// from its stencil's first node, and the last row's 4th node is past the array.
+struct GatherBuffer {
+  Vec4 nodes[kLocal][kLocal][kLocal];
+  Vec4 pad;
+};
 
 // Offset inside the local buffer of the first stencil node, in [0, kBlockWidth).
 inline Vec3i LocalBase(const BSplineStencil& s, const Vec3i& block) {
@@ -147,38 +151,55 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     for (int j = pb.lo[1]; j < pb.hi[1]; ++j)
       for (int k = 0; k < kLocal; ++k) local[i][j][k].setZero();
   StressConstants constants;
-  for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
-    const std::uint32_t p = order[oi];
-    const Material& mat = model.materials[ps.material[p]];
-    if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
-    const Mat3 tau =
-        StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
-    if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
-        p < fault->particle)
-      *fault = {p, "non-finite deformation gradient"};
-
-    const Real mass = ps.mass[p];
-    const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
-    // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx);
-    // node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3.
-    const Mat3 a = ((stress_scale * ps.vol0[p]) * tau + mass * ps.c[p]) * dx;
-    const Vec3 mv = mass * ps.v[p] - a * s.fx;
-    // Lanes built from scalars stay in registers (an Eigen Vec4 built from a Vec3 goes
-    // through memory and stalls store-to-load forwarding).
-    const NodeLanes q{mv(0), mv(1), mv(2), mass};
-    const NodeLanes a0{a(0, 0), a(1, 0), a(2, 0), 0};
-    const NodeLanes a1{a(0, 1), a(1, 1), a(2, 1), 0};
-    const NodeLanes a2{a(0, 2), a(1, 2), a(2, 2), 0};
-    const Vec3i lb = LocalBase(s, pb.coord);
-    for (int i = 0; i < 3; ++i) {
-      const NodeLanes qi = q + Real(i) * a0;
-      for (int j = 0; j < 3; ++j) {
-        const NodeLanes qj = qi + Real(j) * a1;
-        const Real wij = s.w[0][i] * s.w[1][j];
-        Real* row = local[lb(0) + i][lb(1) + j][lb(2)].data();
-        AddToNode(row, (wij * s.w[2][0]) * qj);
-        AddToNode(row + 4, (wij * s.w[2][1]) * (qj + a2));
-        AddToNode(row + 8, (wij * s.w[2][2]) * (qj + Real(2) * a2));
+  // In batches: F, plasticity and the affine matrices, then the stencils and node lanes,
+  // then the scatter; short loops whose iterations the core overlaps (one particle's whole
+  // chain is too long for its window).
+  constexpr int kBatch = 16;
+  Mat3 affine[kBatch];
+  BSplineStencil st[kBatch];
+  NodeLanes lanes[kBatch][4];
+  for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
+    const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
+    for (int b = 0; b < nbatch; ++b) {
+      const std::uint32_t p = order[o0 + b];
+      const Material& mat = model.materials[ps.material[p]];
+      if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+      const Mat3 tau =
+          StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
+      if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
+          p < fault->particle)
+        *fault = {p, "non-finite deformation gradient"};
+      // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx).
+      affine[b] = ((stress_scale * ps.vol0[p]) * tau + ps.mass[p] * ps.c[p]) * dx;
+    }
+    for (int b = 0; b < nbatch; ++b) {
+      const std::uint32_t p = order[o0 + b];
+      const Real mass = ps.mass[p];
+      st[b] = QuadraticStencil(ps.x[p] * inv_dx);
+      const Mat3& a = affine[b];
+      const Vec3 mv = mass * ps.v[p] - a * st[b].fx;
+      // Node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3. Lanes
+      // built from scalars stay in registers (an Eigen Vec4 built from a Vec3 goes through
+      // memory and stalls store-to-load forwarding).
+      lanes[b][0] = NodeLanes{mv(0), mv(1), mv(2), mass};
+      lanes[b][1] = NodeLanes{a(0, 0), a(1, 0), a(2, 0), 0};
+      lanes[b][2] = NodeLanes{a(0, 1), a(1, 1), a(2, 1), 0};
+      lanes[b][3] = NodeLanes{a(0, 2), a(1, 2), a(2, 2), 0};
+    }
+    for (int b = 0; b < nbatch; ++b) {
+      const BSplineStencil& s = st[b];
+      const NodeLanes q = lanes[b][0], a0 = lanes[b][1], a1 = lanes[b][2], a2 = lanes[b][3];
+      const Vec3i lb = LocalBase(s, pb.coord);
+      for (int i = 0; i < 3; ++i) {
+        const NodeLanes qi = q + Real(i) * a0;
+        for (int j = 0; j < 3; ++j) {
+          const NodeLanes qj = qi + Real(j) * a1;
+          const Real wij = s.w[0][i] * s.w[1][j];
+          Real* row = local[lb(0) + i][lb(1) + j][lb(2)].data();
+          AddToNode(row, (wij * s.w[2][0]) * qj);
+          AddToNode(row + 4, (wij * s.w[2][1]) * (qj + a2));
+          AddToNode(row + 8, (wij * s.w[2][2]) * (qj + Real(2) * a2));
+        }
       }
     }
   }
@@ -219,6 +240,40 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
   }
 }
 
+// A particle's v = sum w v_n and B = sum w v_n (idx - fx)^T (grid units) over its stencil
+// (base lb in `local`). Separable, over 4-node z rows from the stencil's first node (the 4th
+// node is outside the stencil: its lanes are dropped before the z weights): per i the sums
+// over j, T = sum_j w_j row_j and Tj = sum_j j w_j row_j; then per node k of the row
+// V = sum_i w_i T, M0 = sum_i i w_i T, M1 = sum_i w_i Tj; with the z weights v = sum_k w_k V_k
+// and the first moments m_a = sum w v_n idx_a are m0 = sum_k w_k M0_k, m1 = sum_k w_k M1_k,
+// m2 = sum_k k w_k V_k, and B = [m0 m1 m2] - v fx^T.
+inline void GatherSums(const Vec4 (&local)[kLocal][kLocal][kLocal], const BSplineStencil& s,
+                       const Vec3i& lb, Vec3* v, Mat3* b) {
+  constexpr int kRowReals = 4 * kLocal;  // Reals from one y row to the next
+  NodeRow vr{}, m0r{}, m1r{};
+  for (int i = 0; i < 3; ++i) {
+    const Real* r0 = local[lb(0) + i][lb(1)][lb(2)].data();
+    const NodeRow row0 = LoadRow(r0), row1 = LoadRow(r0 + kRowReals), row2 = LoadRow(r0 + 2 * kRowReals);
+    const NodeRow w1r1 = s.w[1][1] * row1, w2r2 = s.w[1][2] * row2;
+    const NodeRow t = s.w[1][0] * row0 + w1r1 + w2r2;
+    const NodeRow tj = w1r1 + Real(2) * w2r2;
+    vr += s.w[0][i] * t;
+    m0r += (s.w[0][i] * Real(i)) * t;
+    m1r += s.w[0][i] * tj;
+  }
+  const Real wz0 = s.w[2][0], wz1 = s.w[2][1], wz2 = s.w[2][2];
+  const NodeRow wz{wz0, wz0, wz0, wz0, wz1, wz1, wz1, wz1, wz2, wz2, wz2, wz2, 0, 0, 0, 0};
+  const NodeRow wzk{0, 0, 0, 0, wz1, wz1, wz1, wz1, 2 * wz2, 2 * wz2, 2 * wz2, 2 * wz2, 0, 0, 0, 0};
+  const NodeRow vs = DropFourthNode(vr);
+  const NodeLanes vl = SumNodes(vs * wz), m0 = SumNodes(DropFourthNode(m0r) * wz),
+                  m1 = SumNodes(DropFourthNode(m1r) * wz), m2 = SumNodes(vs * wzk);
+  *v = Vec3(vl[0], vl[1], vl[2]);
+  b->col(0) = Vec3(m0[0], m0[1], m0[2]);
+  b->col(1) = Vec3(m1[0], m1[1], m1[2]);
+  b->col(2) = Vec3(m2[0], m2[1], m2[2]);
+  *b -= *v * s.fx.transpose();
+}
+
 // G2P for the particles of one block; folds their speed and faults into `result`.
 MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::ParticleBlock& pb,
                                 const std::vector<std::uint32_t>& order, const SparseGrid& grid,
@@ -229,7 +284,9 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   const Real runaway_speed = model.runaway_cells * dx / dt;
   const Vec3 lo = Vec3::Constant(dx);
   const Vec3 hi = (model.resolution.cast<Real>() - Vec3::Ones()) * dx;
-  alignas(64) GatherBuffer local;
+  alignas(64) GatherBuffer gathered;
+  auto& local = gathered.nodes;
+  gathered.pad.setZero();
   // Gather the velocities of the nodes this block's particles read, from each block they
   // reach (lane 3 carries the mass, unused).
   for (int nb = 0; nb < 8; ++nb) {
@@ -260,53 +317,40 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     near_colliders = NearColliders(model.colliders, colliders->end, reach);
   }
 
-  for (std::uint32_t oi = pb.begin; oi < pb.end; ++oi) {
-    const std::uint32_t p = order[oi];
-    const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
-    const Vec3i lb = LocalBase(s, pb.coord);
-    // Separable sums: v = sum w v_n and the first moments m_a = sum w v_n idx_a, so that
-    // sum w v_n (idx - fx)^T = [m_0 m_1 m_2] - v fx^T.
-    Vec4 v = Vec4::Zero(), m0 = Vec4::Zero(), m1 = Vec4::Zero(), m2 = Vec4::Zero();
-    for (int i = 0; i < 3; ++i) {
-      Vec4 bi_sum = Vec4::Zero(), bj = Vec4::Zero(), bk = Vec4::Zero();
-      for (int j = 0; j < 3; ++j) {
-        const Vec4* row = local[lb(0) + i][lb(1) + j] + lb(2);
-        const Vec4 w1 = s.w[2][1] * row[1];
-        const Vec4 w2 = s.w[2][2] * row[2];
-        const Vec4 a = s.w[2][0] * row[0] + w1 + w2;  // sum_k w_k v
-        const Vec4 ak = w1 + Real(2) * w2;           // sum_k w_k k v
-        bi_sum += s.w[1][j] * a;
-        bj += (s.w[1][j] * Real(j)) * a;
-        bk += s.w[1][j] * ak;
-      }
-      v += s.w[0][i] * bi_sum;
-      m0 += (s.w[0][i] * Real(i)) * bi_sum;
-      m1 += s.w[0][i] * bj;
-      m2 += s.w[0][i] * bk;
+  // In batches: the stencils, then the sums, then the updates; short loops whose iterations
+  // the core overlaps (one particle's whole chain is too long for its window).
+  constexpr int kBatch = 16;
+  BSplineStencil stencils[kBatch];
+  Vec3 velocities[kBatch];
+  Mat3 affine[kBatch];
+  for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
+    const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
+    for (int q = 0; q < nbatch; ++q) stencils[q] = QuadraticStencil(ps.x[order[o0 + q]] * inv_dx);
+    for (int q = 0; q < nbatch; ++q) {
+      GatherSums(local, stencils[q], LocalBase(stencils[q], pb.coord), &velocities[q], &affine[q]);
+      affine[q] *= 4 * inv_dx;  // (4 / dx^2) sum w v (x_i - x_p)^T
     }
-    const Vec3 vp = v.head<3>();
-    Mat3 b;
-    b.col(0) = m0.head<3>();
-    b.col(1) = m1.head<3>();
-    b.col(2) = m2.head<3>();
-    b -= vp * s.fx.transpose();
-    const Mat3 c = (4 * inv_dx) * b;  // (4 / dx^2) sum w v (x_i - x_p)^T
-    ps.v[p] = vp;
-    ps.c[p] = c;
-    Vec3 x = ps.x[p] + dt * vp;
-    if (near_colliders)
-      ProjectOutOfColliders(model.colliders, colliders->end, near_colliders, &x, &ps.v[p]);
-    ps.x[p] = x.cwiseMax(lo).cwiseMin(hi);
-    if (model.materials[ps.material[p]].type == MaterialType::kFluid)
-      ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
+    for (int q = 0; q < nbatch; ++q) {
+      const std::uint32_t p = order[o0 + q];
+      const Vec3& vp = velocities[q];
+      const Mat3& c = affine[q];
+      ps.v[p] = vp;
+      ps.c[p] = c;
+      Vec3 x = ps.x[p] + dt * vp;
+      if (near_colliders)
+        ProjectOutOfColliders(model.colliders, colliders->end, near_colliders, &x, &ps.v[p]);
+      ps.x[p] = x.cwiseMax(lo).cwiseMin(hi);
+      if (model.materials[ps.material[p]].type == MaterialType::kFluid)
+        ps.j[p] = fluid::UpdateJ(ps.j[p], c, dt);
 
-    const Real speed = vp.norm();
-    result->max_speed = std::max(result->max_speed, speed);
-    if (p < result->fault.particle) {
-      if (!std::isfinite(speed + c.sum() + ps.j[p]))
-        result->fault = {p, "non-finite velocity"};
-      else if (speed > runaway_speed)
-        result->fault = {p, "runaway velocity"};
+      const Real speed = vp.norm();
+      result->max_speed = std::max(result->max_speed, speed);
+      if (p < result->fault.particle) {
+        if (!std::isfinite(speed + c.sum() + ps.j[p]))
+          result->fault = {p, "non-finite velocity"};
+        else if (speed > runaway_speed)
+          result->fault = {p, "runaway velocity"};
+      }
     }
   }
 }
