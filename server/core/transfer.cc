@@ -163,6 +163,12 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     for (int b = 0; b < nbatch; ++b) {
       const std::uint32_t p = order[o0 + b];
       const Material& mat = model.materials[ps.material[p]];
+      if (mat.type == MaterialType::kFluid && mat.viscosity <= 0) {
+        // Inviscid fluid: tau = K (J - 1) I, so the stress term is a diagonal.
+        const Real pressure = stress_scale * ps.vol0[p] * (mat.bulk_modulus * (ps.j[p] - 1));
+        affine[b] = (ps.mass[p] * dx) * ps.c[p] + (pressure * dx) * Mat3::Identity();
+        continue;
+      }
       if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
       const Mat3 tau =
           StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
@@ -175,9 +181,10 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     for (int b = 0; b < nbatch; ++b) {
       const std::uint32_t p = order[o0 + b];
       const Real mass = ps.mass[p];
-      st[b] = QuadraticStencil(ps.x[p] * inv_dx);
+      const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
+      st[b] = s;
       const Mat3& a = affine[b];
-      const Vec3 mv = mass * ps.v[p] - a * st[b].fx;
+      const Vec3 mv = mass * ps.v[p] - a * s.fx;
       // Node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3. Lanes
       // built from scalars stay in registers (an Eigen Vec4 built from a Vec3 goes through
       // memory and stalls store-to-load forwarding).
@@ -246,9 +253,9 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
 // over j, T = sum_j w_j row_j and Tj = sum_j j w_j row_j; then per node k of the row
 // V = sum_i w_i T, M0 = sum_i i w_i T, M1 = sum_i w_i Tj; with the z weights v = sum_k w_k V_k
 // and the first moments m_a = sum w v_n idx_a are m0 = sum_k w_k M0_k, m1 = sum_k w_k M1_k,
-// m2 = sum_k k w_k V_k, and B = [m0 m1 m2] - v fx^T.
+// m2 = sum_k k w_k V_k, and B = [m0 m1 m2] - v fx^T; *c = scale B.
 inline void GatherSums(const Vec4 (&local)[kLocal][kLocal][kLocal], const BSplineStencil& s,
-                       const Vec3i& lb, Vec3* v, Mat3* b) {
+                       const Vec3i& lb, Real scale, Vec3* v, Mat3* c) {
   constexpr int kRowReals = 4 * kLocal;  // Reals from one y row to the next
   NodeRow vr{}, m0r{}, m1r{};
   for (int i = 0; i < 3; ++i) {
@@ -267,11 +274,13 @@ inline void GatherSums(const Vec4 (&local)[kLocal][kLocal][kLocal], const BSplin
   const NodeRow vs = DropFourthNode(vr);
   const NodeLanes vl = SumNodes(vs * wz), m0 = SumNodes(DropFourthNode(m0r) * wz),
                   m1 = SumNodes(DropFourthNode(m1r) * wz), m2 = SumNodes(vs * wzk);
-  *v = Vec3(vl[0], vl[1], vl[2]);
-  b->col(0) = Vec3(m0[0], m0[1], m0[2]);
-  b->col(1) = Vec3(m1[0], m1[1], m1[2]);
-  b->col(2) = Vec3(m2[0], m2[1], m2[2]);
-  *b -= *v * s.fx.transpose();
+  // Each output written once, whole: written piecewise and then reloaded, it would stall
+  // store-to-load forwarding.
+  const Vec3 vp(vl[0], vl[1], vl[2]);
+  Mat3 m;
+  m << m0[0], m1[0], m2[0], m0[1], m1[1], m2[1], m0[2], m1[2], m2[2];
+  *v = vp;
+  *c = scale * (m - vp * s.fx.transpose());
 }
 
 // G2P for the particles of one block; folds their speed and faults into `result`.
@@ -327,8 +336,8 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
     for (int q = 0; q < nbatch; ++q) stencils[q] = QuadraticStencil(ps.x[order[o0 + q]] * inv_dx);
     for (int q = 0; q < nbatch; ++q) {
-      GatherSums(local, stencils[q], LocalBase(stencils[q], pb.coord), &velocities[q], &affine[q]);
-      affine[q] *= 4 * inv_dx;  // (4 / dx^2) sum w v (x_i - x_p)^T
+      // C = (4 / dx^2) sum w v (x_i - x_p)^T
+      GatherSums(local, stencils[q], LocalBase(stencils[q], pb.coord), 4 * inv_dx, &velocities[q], &affine[q]);
     }
     for (int q = 0; q < nbatch; ++q) {
       const std::uint32_t p = order[o0 + q];
