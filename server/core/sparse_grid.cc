@@ -10,18 +10,17 @@
 namespace mpm {
 namespace {
 
-// For the particles visit[begin, end): the packed coordinate (SparseGrid::PackCoord) of the
+// For the particles visit[0, count): the packed coordinate (SparseGrid::PackCoord) of the
 // block holding each one's stencil base node (truncation is the floor: x / dx >= 0.5), and a
 // bit 4 a + b for base b within the block along axis a. Compiled for AVX2 and AVX-512 too,
 // where the loop vectorizes (gathered positions).
 MPM_HOT_KERNEL void BinParticles(const Vec3* __restrict x, const std::uint32_t* __restrict visit,
-                                 std::size_t begin, std::size_t end, Real inv_dx,
-                                 std::uint64_t* __restrict keys,
+                                 std::size_t count, Real inv_dx, std::uint64_t* __restrict keys,
                                  std::uint16_t* __restrict bases) {
   static_assert(kBlockWidth == 4, "4 bits of stencil base per axis");
   static_assert(sizeof(Vec3) == 3 * sizeof(Real), "positions are packed");
   const Real* xs = x->data();  // 3 Reals per particle
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const std::uint32_t at = 3 * visit[i];
     const int b0 = static_cast<int>(xs[at] * inv_dx - Real(0.5));
     const int b1 = static_cast<int>(xs[at + 1] * inv_dx - Real(0.5));
@@ -53,8 +52,7 @@ std::size_t SparseGrid::bytes() const {
          CapacityBytes(layer_pblocks_) + CapacityBytes(layer_pblock_start_) +
          CapacityBytes(layer_particles_) + CapacityBytes(layer_slots_) +
          CapacityBytes(layer_slot_start_) + CapacityBytes(first_source_) +
-         CapacityBytes(first_by_parity_) + CapacityBytes(layer_fill_) + CapacityBytes(keys_) +
-         CapacityBytes(bases_) + CapacityBytes(sorted_);
+         CapacityBytes(first_by_parity_) + CapacityBytes(layer_fill_) + CapacityBytes(sorted_);
 }
 
 int SparseGrid::AddBlock(const Vec3i& block) {
@@ -92,26 +90,44 @@ void SparseGrid::GroupByLayer(std::size_t count, LayerOf layer_of,
     (*items)[layer_fill_[std::size_t(layer_of(i))]++] = static_cast<std::uint32_t>(i);
 }
 
-void SparseGrid::ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const {
-  runs->clear();
-  for (std::size_t i = begin; i < end;) {
-    const std::uint64_t key = keys_[i];
-    unsigned bases = 0;
+void SparseGrid::ScanRuns(const std::uint64_t* keys, const std::uint16_t* bases, std::size_t count,
+                          std::size_t first, std::vector<Run>* runs) {
+  for (std::size_t i = 0; i < count;) {
+    const std::uint64_t key = keys[i];
+    unsigned bits = 0;
     std::size_t q = i;
-    for (; q < end && keys_[q] == key; ++q) bases |= bases_[q];
+    for (; q < count && keys[q] == key; ++q) bits |= bases[q];
     // Stencil bases b within the block touch buffer nodes [b, b + 3); the +1 neighbour is
     // reached when b + 3 > kBlockWidth, i.e. b >= 2.
-    const unsigned bx = bases & 15, by = (bases >> 4) & 15, bz = bases >> 8;
-    Run& r = runs->emplace_back();
-    r.begin = static_cast<std::uint32_t>(i);
-    r.end = static_cast<std::uint32_t>(q);
-    r.pblock = -1;
-    r.coord = UnpackCoord(key);
-    r.reach = static_cast<std::uint8_t>((bx > 3) << 2 | (by > 3) << 1 | (bz > 3));
-    r.lo[0] = static_cast<std::uint8_t>(__builtin_ctz(bx));
-    r.lo[1] = static_cast<std::uint8_t>(__builtin_ctz(by));
-    r.hi[0] = static_cast<std::uint8_t>(32 - __builtin_clz(bx) + 2);
-    r.hi[1] = static_cast<std::uint8_t>(32 - __builtin_clz(by) + 2);
+    const unsigned bx = bits & 15, by = (bits >> 4) & 15, bz = bits >> 8;
+    const auto reach = static_cast<std::uint8_t>((bx > 3) << 2 | (by > 3) << 1 | (bz > 3));
+    const std::uint8_t lo[2] = {static_cast<std::uint8_t>(__builtin_ctz(bx)),
+                                static_cast<std::uint8_t>(__builtin_ctz(by))};
+    const std::uint8_t hi[2] = {static_cast<std::uint8_t>(32 - __builtin_clz(bx) + 2),
+                                static_cast<std::uint8_t>(32 - __builtin_clz(by) + 2)};
+    const auto begin = static_cast<std::uint32_t>(first + i), end = static_cast<std::uint32_t>(first + q);
+    if (!runs->empty() && runs->back().end == begin && runs->back().key == key) {
+      // The run goes on from the previous chunk: the union of both.
+      Run& r = runs->back();
+      r.end = end;
+      r.reach |= reach;
+      for (int a = 0; a < 2; ++a) {
+        r.lo[a] = std::min(r.lo[a], lo[a]);
+        r.hi[a] = std::max(r.hi[a], hi[a]);
+      }
+    } else {
+      Run& r = runs->emplace_back();
+      r.begin = begin;
+      r.end = end;
+      r.pblock = -1;
+      r.key = key;
+      r.coord = UnpackCoord(key);
+      r.reach = reach;
+      for (int a = 0; a < 2; ++a) {
+        r.lo[a] = lo[a];
+        r.hi[a] = hi[a];
+      }
+    }
     i = q;
   }
 }
@@ -127,8 +143,6 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
 
   const std::size_t n = x.size();
   const Real inv_dx = 1 / dx;
-  keys_.resize(n);
-  bases_.resize(n);
   // Visit the particles in the previous binning's order: grouped by block, so runs of one
   // block are long (only particles that changed block break them). Index order at first.
   if (reuse_order_ && order_.size() == n) {
@@ -142,7 +156,8 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
   // Each thread takes a contiguous share of the visit order: the key of each particle's block
   // (truncation is the floor: x / dx >= 0.5) and a bit for its stencil base within the block
   // per axis, then the runs of equal keys in its share. A run cut at a share boundary is two
-  // runs of one block, so the result does not depend on the thread count.
+  // runs of one block, so the result does not depend on the thread count. Keys and bits go
+  // through a small buffer, a chunk of particles at a time, so they never reach memory.
 #pragma omp parallel
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -150,8 +165,16 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     runs_.resize(std::size_t(nt));
     const std::size_t begin = n * std::size_t(t) / std::size_t(nt);
     const std::size_t end = n * std::size_t(t + 1) / std::size_t(nt);
-    BinParticles(x.data(), visit_.data(), begin, end, inv_dx, keys_.data(), bases_.data());
-    ScanRuns(begin, end, &runs_[std::size_t(t)]);
+    constexpr std::size_t kChunk = 512;
+    std::uint64_t keys[kChunk];
+    std::uint16_t bases[kChunk];
+    std::vector<Run>& runs = runs_[std::size_t(t)];
+    runs.clear();
+    for (std::size_t c = begin; c < end; c += kChunk) {
+      const std::size_t count = std::min(kChunk, end - c);
+      BinParticles(x.data(), visit_.data() + c, count, inv_dx, keys, bases);
+      ScanRuns(keys, bases, count, c, &runs);
+    }
   }
 
   // Runs in visit order, each assigned to its block, numbering blocks on first sight.
@@ -186,14 +209,23 @@ void SparseGrid::Rebuild(const std::vector<Vec3>& x, Real dx) {
     pb.begin = pb.end = offset;
     offset += count;
   }
+  // Each run's destination first (serial: runs of one block fill it in visit order), then
+  // the copies, which write disjoint ranges, in parallel.
   order_.resize(n);
-  for (const std::vector<Run>& runs : runs_)
-    for (const Run& r : runs) {
-      const std::uint32_t begin = r.begin, end = r.end;
+  for (std::vector<Run>& runs : runs_)
+    for (Run& r : runs) {
       std::uint32_t& fill = particle_blocks_[r.pblock].end;
-      std::copy(visit_.data() + begin, visit_.data() + end, order_.data() + fill);
-      fill += end - begin;
+      const std::uint32_t count = r.end - r.begin;
+      r.dest = fill;
+      fill += count;
     }
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    // A thread copies the runs it scanned: its share of the visit order, in cache.
+    for (const Run& r : runs_[std::size_t(t)])
+      std::copy(visit_.data() + r.begin, visit_.data() + r.end, order_.data() + r.dest);
+  }
 
   // Add the +x, +y, +z neighbours that particles reach, recording who scatters into each and,
   // per parity of the source's layer, the first (lowest-index) source: blocks come in index

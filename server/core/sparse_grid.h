@@ -148,6 +148,8 @@ class SparseGrid {
 
   struct Run {  // visit_[begin, end) all in particle block `pblock`, at block `coord`
     std::uint32_t begin, end;
+    std::uint32_t dest;  // where the run starts in order_
+    std::uint64_t key;   // PackCoord(coord)
     std::int32_t pblock;
     Vec3i coord;
     std::uint8_t reach, lo[2], hi[2];  // as in ParticleBlock, over this run
@@ -157,8 +159,11 @@ class SparseGrid {
   template <typename LayerOf>
   void GroupByLayer(std::size_t count, LayerOf layer_of, std::vector<std::uint32_t>* start,
                     std::vector<std::uint32_t>* items);
-  // Appends the runs of equal keys among visit_[begin, end) to `runs` (cleared first).
-  void ScanRuns(std::size_t begin, std::size_t end, std::vector<Run>* runs) const;
+  // Appends to `runs` the runs of equal keys among the `count` visited particles from visit
+  // index `first` (keys[i], bases[i] for visit index first + i: see BinParticles); a run that
+  // continues the last one of `runs` extends it.
+  static void ScanRuns(const std::uint64_t* keys, const std::uint16_t* bases, std::size_t count,
+                       std::size_t first, std::vector<Run>* runs);
 
   Vec3i resolution_{0, 0, 0};
   Vec3i blocks_{0, 0, 0};                 // blocks per axis in the table
@@ -177,11 +182,6 @@ class SparseGrid {
   std::vector<std::int32_t> first_source_;  // per grid slot
   std::vector<std::array<std::int32_t, 2>> first_by_parity_;  // per grid slot; scratch
   std::vector<std::uint32_t> layer_fill_;   // scratch
-  std::vector<std::uint64_t> keys_;  // per visited particle: PackCoord of its block, scratch
-  // Per visited particle: bit 4 a + b set for stencil base b (0..3) within its block along
-  // axis a.
-  std::vector<std::uint16_t> bases_;
-  static_assert(kBlockWidth == 4, "bases_ packs 4 bits per axis");
   std::vector<std::vector<Run>> runs_;  // per OpenMP thread, in particle order; scratch
   mutable std::vector<std::pair<std::uint64_t, std::int32_t>> sorted_;  // SpatialOrder scratch
 };
