@@ -34,8 +34,16 @@ constexpr int kBlocksPerChunk = 16;
 // A block's particles touch nodes [0, 6) per axis relative to the block's first node.
 constexpr int kLocal = kScatterWidth;
 
-// (momentum or velocity xyz, mass) per node of a particle block's neighbourhood.
-using LocalBuffer = Vec4[kLocal][kLocal][kScatterPitch];
+// P2G's scatter buffer: (momentum xyz, mass) per node of a particle block's neighbourhood,
+// split by the particles' first stencil node along z. rows[k][i][j] holds the sums, over the
+// particles whose stencil starts at z node k, for z nodes k .. k + 3 of row (i, j) (node
+// k + m in lanes 4 m .. 4 m + 3; node k + 3 is outside every such stencil and stays zero).
+// A particle adds its 3 x 3 stencil rows as 9 whole aligned rows of 4 nodes, always at the
+// same addresses for the same k, so store-to-load forwarding holds from one particle to the
+// next; FlushBlock adds the four shifted copies up, in the order k = 0, 1, 2, 3.
+struct LocalBuffer {
+  alignas(64) Real rows[kBlockWidth][kLocal][kLocal][4 * kBlockWidth];
+};
 // G2P's gathered velocities, unpadded, plus one node: a particle's loads are 4-node rows
 // from its stencil's first node, and the last row's 4th node is past the array.
 struct GatherBuffer {
@@ -147,9 +155,9 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   const Real stress_scale = -dt * 4 * inv_dx * inv_dx;
   LocalBuffer& local = *local_buffer;
   // Only the rows the particles touch are zeroed, summed (ParticleToGrid) and read.
-  for (int i = pb.lo[0]; i < pb.hi[0]; ++i)
-    for (int j = pb.lo[1]; j < pb.hi[1]; ++j)
-      for (int k = 0; k < kLocal; ++k) local[i][j][k].setZero();
+  for (int k = 0; k < kBlockWidth; ++k)
+    for (int i = pb.lo[0]; i < pb.hi[0]; ++i)
+      for (int j = pb.lo[1]; j < pb.hi[1]; ++j) StoreRow(local.rows[k][i][j], NodeRow{});
   StressConstants constants;
   // In batches: F, plasticity and the affine matrices, then the stencils and node lanes,
   // then the scatter; short loops whose iterations the core overlaps (one particle's whole
@@ -157,7 +165,8 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   constexpr int kBatch = 16;
   Mat3 affine[kBatch];
   BSplineStencil st[kBatch];
-  NodeLanes lanes[kBatch][4];
+  // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
+  alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
     for (int b = 0; b < nbatch; ++b) {
@@ -185,31 +194,53 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       st[b] = s;
       const Mat3& a = affine[b];
       const Vec3 mv = mass * ps.v[p] - a * s.fx;
-      // Node (i, j, k) receives w (q + i a0 + j a1 + k a2) with the mass in lane 3. Lanes
-      // built from scalars stay in registers (an Eigen Vec4 built from a Vec3 goes through
-      // memory and stalls store-to-load forwarding).
-      lanes[b][0] = NodeLanes{mv(0), mv(1), mv(2), mass};
-      lanes[b][1] = NodeLanes{a(0, 0), a(1, 0), a(2, 0), 0};
-      lanes[b][2] = NodeLanes{a(0, 1), a(1, 1), a(2, 1), 0};
-      lanes[b][3] = NodeLanes{a(0, 2), a(1, 2), a(2, 2), 0};
+      // Node (i, j, k) of the stencil receives w_i w_j w_k (q + i a0 + j a1 + k a2), the mass
+      // in lane 3: w_i w_j (B + i Di + j Dj) in row (i, j), where the lanes of node k hold
+      // B = w_k (q + k a2), Di = w_k a0, Dj = w_k a1 (node 3: exactly zero).
+      // Written as 4-lane nodes and read back as rows by the next loop, by when the stores
+      // have left the store buffer (widened in registers, GCC builds the rows lane by lane).
+      const NodeLanes q{mv(0), mv(1), mv(2), mass};
+      const NodeLanes a0{a(0, 0), a(1, 0), a(2, 0), 0};
+      const NodeLanes a1{a(0, 1), a(1, 1), a(2, 1), 0};
+      const NodeLanes a2{a(0, 2), a(1, 2), a(2, 2), 0};
+      for (int k = 0; k < 3; ++k) {
+        const Real wk = s.w[2][k];
+        StoreNode(&terms[b][0][4 * k], wk * (q + Real(k) * a2));
+        StoreNode(&terms[b][1][4 * k], wk * a0);
+        StoreNode(&terms[b][2][4 * k], wk * a1);
+      }
     }
     for (int b = 0; b < nbatch; ++b) {
       const BSplineStencil& s = st[b];
-      const NodeLanes q = lanes[b][0], a0 = lanes[b][1], a1 = lanes[b][2], a2 = lanes[b][3];
+      const NodeRow base = LoadRow(terms[b][0]), di = LoadRow(terms[b][1]), dj = LoadRow(terms[b][2]);
       const Vec3i lb = LocalBase(s, pb.coord);
+      Real* rows = local.rows[lb(2)][lb(0)][lb(1)];
       for (int i = 0; i < 3; ++i) {
-        const NodeLanes qi = q + Real(i) * a0;
+        const NodeRow bi = base + Real(i) * di;
         for (int j = 0; j < 3; ++j) {
-          const NodeLanes qj = qi + Real(j) * a1;
-          const Real wij = s.w[0][i] * s.w[1][j];
-          Real* row = local[lb(0) + i][lb(1) + j][lb(2)].data();
-          AddToNode(row, (wij * s.w[2][0]) * qj);
-          AddToNode(row + 4, (wij * s.w[2][1]) * (qj + a2));
-          AddToNode(row + 8, (wij * s.w[2][2]) * (qj + Real(2) * a2));
+          Real* row = rows + (i * kLocal + j) * 4 * kBlockWidth;
+          StoreRow(row, LoadRow(row) + (s.w[0][i] * s.w[1][j]) * (bi + Real(j) * dj));
         }
       }
     }
   }
+}
+
+// Nodes 0 .. 3 (half = 0) or 4, 5 (half = 1: lanes of nodes 6, 7 zero) of scatter buffer row
+// (bi, bj): the four shifted copies summed, k = 0 first.
+inline NodeRow SumShiftedRows(const LocalBuffer& local, int bi, int bj, int half) {
+  const NodeRow r0 = LoadRow(local.rows[0][bi][bj]), r1 = LoadRow(local.rows[1][bi][bj]);
+  const NodeRow r2 = LoadRow(local.rows[2][bi][bj]), r3 = LoadRow(local.rows[3][bi][bj]);
+  const NodeRow z{};
+  if (half) {  // node 4: r2's node 2 + r3's node 1; node 5: r3's node 2
+    const NodeRow s2 = __builtin_shufflevector(r2, z, 8, 9, 10, 11, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16, 16);
+    const NodeRow s3 = __builtin_shufflevector(r3, z, 4, 5, 6, 7, 8, 9, 10, 11, 16, 16, 16, 16, 16, 16, 16, 16);
+    return s2 + s3;
+  }
+  const NodeRow s1 = __builtin_shufflevector(z, r1, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27);
+  const NodeRow s2 = __builtin_shufflevector(z, r2, 0, 0, 0, 0, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23);
+  const NodeRow s3 = __builtin_shufflevector(z, r3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 16, 17, 18, 19);
+  return ((r0 + s1) + s2) + s3;
 }
 
 // Adds the scatter buffer of particle block `pb_index` to the grid blocks its particles reach;
@@ -223,10 +254,7 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
     if (slot < 0) continue;
     const int a = n >> 2, b = (n >> 1) & 1, half = n & 1;
     GridNode* nodes = grid->block_nodes(slot);
-    auto source_row = [&](int bi, int bj) {
-      return half ? LoadHalfRow(local[bi][bj][kBlockWidth].data())
-                  : LoadRow(local[bi][bj][0].data());
-    };
+    auto source_row = [&](int bi, int bj) { return SumShiftedRows(local, bi, bj, half); };
     if (grid->first_source(slot) == pb_index) {
       for (int i = 0; i < kBlockWidth; ++i)
         for (int j = 0; j < kBlockWidth; ++j) {
