@@ -38,9 +38,6 @@ inline constexpr int kBlockNodes = kBlockWidth * kBlockWidth * kBlockWidth;
 // Nodes per edge of a particle block's scatter buffer (P2G's, one per thread): the block plus
 // the 2-node overhang of the quadratic stencil.
 inline constexpr int kScatterWidth = kBlockWidth + 2;
-// Buffer rows along z are padded to kScatterPitch nodes (128 bytes in float): rows start on a
-// cache line, so 4-node row loads never straddle two.
-inline constexpr int kScatterPitch = 2 * kBlockWidth;
 
 // One grid node: momentum (kg m/s) after P2G, velocity (m/s) after the grid update; mass (kg).
 struct alignas(4 * sizeof(Real)) GridNode {
