@@ -15,16 +15,8 @@ namespace mpm {
 typedef Real NodeLanes __attribute__((vector_size(4 * sizeof(Real))));
 using NodeLaneBit = std::conditional_t<sizeof(Real) == 4, std::int32_t, std::int64_t>;
 
-// The node (4 Reals) at `p`, loaded and stored whole.
-inline NodeLanes LoadNode(const Real* p) {
-  NodeLanes n;
-  std::memcpy(&n, p, sizeof n);
-  return n;
-}
+// Stores the node (4 Reals) at `p` whole.
 inline void StoreNode(Real* p, const NodeLanes& n) { std::memcpy(p, &n, sizeof n); }
-
-// node += d for the node at `p`.
-inline void AddToNode(Real* p, const NodeLanes& d) { StoreNode(p, LoadNode(p) + d); }
 
 // A z row of a grid block: kBlockWidth = 4 nodes, 16 lanes (one AVX-512 register, two AVX2).
 // Rows are always loaded and stored whole at the same addresses, so forwarding holds.
@@ -35,14 +27,6 @@ inline NodeRow LoadRow(const Real* p) {
   NodeRow r;
   std::memcpy(&r, p, sizeof r);
   return r;
-}
-// The first two nodes of the 4-node row at `p`, the other two zero. All 4 nodes must be
-// readable (the scatter buffer pads its rows); the last two are masked off in registers, as
-// a zeroed row completed by a half-width store would stall store-to-load forwarding.
-inline NodeRow LoadHalfRow(const Real* p) {
-  constexpr NodeLaneBit k1 = ~NodeLaneBit(0);
-  constexpr NodeRowBits kFirstHalf{k1, k1, k1, k1, k1, k1, k1, k1, 0, 0, 0, 0, 0, 0, 0, 0};
-  return reinterpret_cast<NodeRow>(reinterpret_cast<NodeRowBits>(LoadRow(p)) & kFirstHalf);
 }
 inline void StoreRow(Real* p, const NodeRow& r) { std::memcpy(p, &r, sizeof r); }
 
