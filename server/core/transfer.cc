@@ -145,6 +145,17 @@ inline Mat3 StressAndPlasticity(const Material& mat, const StressConstants& k, R
   return corotated::KirchhoffStress(*f, u, sigma, v, mu, lambda);
 }
 
+// The positions in grid units (x / dx) of particles order[first + b], b < n, as
+// structure of arrays; entries from n to N repeat the last particle's.
+template <int N>
+inline void GridPositions(const Particles& ps, const std::vector<std::uint32_t>& order,
+                          std::uint32_t first, int n, Real inv_dx, Real (&g)[3][N]) {
+  for (int b = 0; b < N; ++b) {
+    const Vec3& x = ps.x[order[first + std::min(b, n - 1)]];
+    for (int a = 0; a < 3; ++a) g[a][b] = x(a) * inv_dx;
+  }
+}
+
 // Scatters the particles of one block into `local` (zeroed first), in particle order, updating
 // F and Jp of solids. Compiled for AVX2 + FMA too, picked at load time where the CPU has them.
 MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::ParticleBlock& pb,
@@ -164,7 +175,8 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   // chain is too long for its window).
   constexpr int kBatch = 16;
   Mat3 affine[kBatch];
-  BSplineStencil st[kBatch];
+  alignas(64) Real grid_x[3][kBatch];
+  alignas(64) StencilBatch<kBatch> st;
   // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
   alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
@@ -187,11 +199,12 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx).
       affine[b] = ((stress_scale * ps.vol0[p]) * tau + ps.mass[p] * ps.c[p]) * dx;
     }
+    GridPositions(ps, order, o0, nbatch, inv_dx, grid_x);
+    QuadraticStencils(grid_x, &st);
     for (int b = 0; b < nbatch; ++b) {
       const std::uint32_t p = order[o0 + b];
       const Real mass = ps.mass[p];
-      const BSplineStencil s = QuadraticStencil(ps.x[p] * inv_dx);
-      st[b] = s;
+      const BSplineStencil s = st[b];
       const Mat3& a = affine[b];
       const Vec3 mv = mass * ps.v[p] - a * s.fx;
       // Node (i, j, k) of the stencil receives w_i w_j w_k (q + i a0 + j a1 + k a2), the mass
@@ -211,7 +224,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       }
     }
     for (int b = 0; b < nbatch; ++b) {
-      const BSplineStencil& s = st[b];
+      const BSplineStencil s = st[b];
       const NodeRow base = LoadRow(terms[b][0]), di = LoadRow(terms[b][1]), dj = LoadRow(terms[b][2]);
       const Vec3i lb = LocalBase(s, pb.coord);
       Real* rows = local.rows[lb(2)][lb(0)][lb(1)];
@@ -357,15 +370,18 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   // In batches: the stencils, then the sums, then the updates; short loops whose iterations
   // the core overlaps (one particle's whole chain is too long for its window).
   constexpr int kBatch = 16;
-  BSplineStencil stencils[kBatch];
+  alignas(64) Real grid_x[3][kBatch];
+  alignas(64) StencilBatch<kBatch> stencils;
   Vec3 velocities[kBatch];
   Mat3 affine[kBatch];
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
-    for (int q = 0; q < nbatch; ++q) stencils[q] = QuadraticStencil(ps.x[order[o0 + q]] * inv_dx);
+    GridPositions(ps, order, o0, nbatch, inv_dx, grid_x);
+    QuadraticStencils(grid_x, &stencils);
     for (int q = 0; q < nbatch; ++q) {
+      const BSplineStencil s = stencils[q];
       // C = (4 / dx^2) sum w v (x_i - x_p)^T
-      GatherSums(local, stencils[q], LocalBase(stencils[q], pb.coord), 4 * inv_dx, &velocities[q], &affine[q]);
+      GatherSums(local, s, LocalBase(s, pb.coord), 4 * inv_dx, &velocities[q], &affine[q]);
     }
     for (int q = 0; q < nbatch; ++q) {
       const std::uint32_t p = order[o0 + q];

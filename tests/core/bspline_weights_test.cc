@@ -1,5 +1,6 @@
 // Tests for mpm::QuadraticStencil: stencil placement, partition of unity, zero first moment and
-// exact weights at known positions (seed section 2.1, quadratic B-spline kernel).
+// exact weights at known positions (seed section 2.1, quadratic B-spline kernel); and for
+// QuadraticStencils, the same stencils for a batch of positions at once.
 #include "core/bspline_weights.h"
 
 #include <gtest/gtest.h>
@@ -88,6 +89,31 @@ TEST(QuadraticStencil, AxesAreIndependent) {
   EXPECT_EQ(s.w[2][0], Real(0.28125));
   EXPECT_EQ(s.w[2][1], Real(0.6875));
   EXPECT_EQ(s.w[2][2], Real(0.03125));
+}
+
+TEST(QuadraticStencils, BatchGivesEachPositionsStencilBitwise) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> dist(Real(0.5), Real(511.5));
+  constexpr int kN = 16;
+  for (int round = 0; round < 200; ++round) {
+    Real g[3][kN];
+    for (int b = 0; b < kN; ++b)
+      for (int a = 0; a < 3; ++a) g[a][b] = dist(rng);
+    g[0][3] = Real(0.5);  // a node-aligned edge case: base 0, fx 0.5
+    g[1][5] = Real(2);    // on a node: base 1, fx 1
+    StencilBatch<kN> batch;
+    QuadraticStencils(g, &batch);
+    for (int b = 0; b < kN; ++b) {
+      const BSplineStencil one = QuadraticStencil(Vec3(g[0][b], g[1][b], g[2][b]));
+      const BSplineStencil from_batch = batch[b];
+      for (int a = 0; a < 3; ++a) {
+        SCOPED_TRACE(::testing::Message() << "round " << round << " position " << b << " axis " << a);
+        EXPECT_EQ(from_batch.base(a), one.base(a));
+        EXPECT_EQ(from_batch.fx(a), one.fx(a));
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(from_batch.w[a][k], one.w[a][k]);
+      }
+    }
+  }
 }
 
 }  // namespace
