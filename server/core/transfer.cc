@@ -11,6 +11,7 @@
 #include "core/bspline_weights.h"
 #include "core/collider_contact.h"
 #include "core/constitutive/corotated.h"
+#include "core/constitutive/corotated_lanes.h"
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/neo_hookean.h"
 #include "core/constitutive/plasticine.h"
@@ -177,10 +178,30 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   Mat3 affine[kBatch];
   alignas(64) Real grid_x[3][kBatch];
   alignas(64) StencilBatch<kBatch> st;
+  // Lanes of the elastic path: C, F, trial F, R, stress, Lame parameters.
+  alignas(64) corotated::Mat3Lanes<kBatch> lanes_c, lanes_f, lanes_trial, lanes_r, lanes_tau;
+  alignas(64) Real lanes_mu[kBatch], lanes_lambda[kBatch];
   // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
   alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
+    // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx).
+    const auto set_affine = [&](int b, std::uint32_t p, const Mat3& tau) {
+      const Material& mat = model.materials[ps.material[p]];
+      if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
+          p < fault->particle)
+        *fault = {p, "non-finite deformation gradient"};
+      affine[b] = ((stress_scale * ps.vol0[p]) * tau + ps.mass[p] * ps.c[p]) * dx;
+    };
+    const auto one_particle = [&](int b, std::uint32_t p) {
+      const Material& mat = model.materials[ps.material[p]];
+      if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+      set_affine(b, p, StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]));
+    };
+    // Elastic particles and snow (whose stress needs only the polar rotation R while it is
+    // inside its elastic band) go through the lanes below; the others one at a time.
+    int rotation[kBatch] = {};
+    int rotations = 0;
     for (int b = 0; b < nbatch; ++b) {
       const std::uint32_t p = order[o0 + b];
       const Material& mat = model.materials[ps.material[p]];
@@ -188,16 +209,66 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
         // Inviscid fluid: tau = K (J - 1) I, so the stress term is a diagonal.
         const Real pressure = stress_scale * ps.vol0[p] * (mat.bulk_modulus * (ps.j[p] - 1));
         affine[b] = (ps.mass[p] * dx) * ps.c[p] + (pressure * dx) * Mat3::Identity();
-        continue;
+      } else if (mat.type == MaterialType::kElastic || mat.type == MaterialType::kSnow) {
+        if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+        // Hardening uses the Jp of the previous step, as the seed does.
+        const Real h = mat.type == MaterialType::kSnow ? snow::Hardening(mat.hardening, ps.jp[p]) : Real(1);
+        lanes_mu[b] = constants.mu * h;
+        lanes_lambda[b] = constants.lambda * h;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            lanes_c.e[r][c][b] = ps.c[p](r, c);
+            lanes_f.e[r][c][b] = ps.f[p](r, c);
+          }
+        rotation[b] = 1;
+        ++rotations;
+      } else {
+        one_particle(b, p);
       }
-      if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
-      const Mat3 tau =
-          StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]);
-      if (mat.type != MaterialType::kFluid && !std::isfinite(ps.f[p].sum() + ps.jp[p]) &&
-          p < fault->particle)
-        *fault = {p, "non-finite deformation gradient"};
-      // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx).
-      affine[b] = ((stress_scale * ps.vol0[p]) * tau + ps.mass[p] * ps.c[p]) * dx;
+    }
+    if (rotations > 0) {
+      for (int b = 0; b < kBatch; ++b) {
+        if (rotation[b]) continue;
+        for (int r = 0; r < 3; ++r)  // lanes without a particle of this path: C = 0, F = I
+          for (int c = 0; c < 3; ++c) {
+            lanes_c.e[r][c][b] = 0;
+            lanes_f.e[r][c][b] = r == c;
+          }
+        lanes_mu[b] = lanes_lambda[b] = 0;
+      }
+      corotated::TrialF(dt, lanes_c, lanes_f, &lanes_trial);
+      for (int b = 0; b < nbatch; ++b) {
+        if (!rotation[b]) continue;
+        const Material& mat = model.materials[ps.material[order[o0 + b]]];
+        if (mat.type != MaterialType::kSnow) continue;
+        Mat3 trial;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) trial(r, c) = lanes_trial.e[r][c][b];
+        // Outside the band the clamp changes F and Jp: the one-particle path, with its SVD.
+        if (!snow::InsideElasticBand(trial, mat.theta_c, mat.theta_s)) rotation[b] = 0;
+      }
+      int converged[kBatch];
+      corotated::PolarRotations(lanes_trial, &lanes_r, converged);
+      corotated::KirchhoffStressesFromRotations(lanes_trial, lanes_r, lanes_mu, lanes_lambda, &lanes_tau);
+      for (int b = 0; b < nbatch; ++b) {
+        const std::uint32_t p = order[o0 + b];
+        if (!rotation[b]) {
+          const Material& mat = model.materials[ps.material[p]];
+          if (mat.type == MaterialType::kElastic || mat.type == MaterialType::kSnow) one_particle(b, p);
+          continue;
+        }
+        if (!converged[b]) {  // inverted or degenerate F: the one-particle path's SVD
+          one_particle(b, p);
+          continue;
+        }
+        Mat3 tau;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            ps.f[p](r, c) = lanes_trial.e[r][c][b];
+            tau(r, c) = lanes_tau.e[r][c][b];
+          }
+        set_affine(b, p, tau);
+      }
     }
     GridPositions(ps, order, o0, nbatch, inv_dx, grid_x);
     QuadraticStencils(grid_x, &st);
