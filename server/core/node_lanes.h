@@ -37,12 +37,26 @@ inline NodeRow DropFourthNode(const NodeRow& row) {
   return reinterpret_cast<NodeRow>(reinterpret_cast<NodeRowBits>(row) & kFirstThree);
 }
 
-// The sum of a row's 4 nodes, lane by lane: (n0 + n2) + (n1 + n3).
-inline NodeLanes SumNodes(const NodeRow& row) {
-  typedef Real NodePair __attribute__((vector_size(8 * sizeof(Real))));
-  const NodePair pair = __builtin_shufflevector(row, row, 0, 1, 2, 3, 4, 5, 6, 7) +
-                        __builtin_shufflevector(row, row, 8, 9, 10, 11, 12, 13, 14, 15);
-  return __builtin_shufflevector(pair, pair, 0, 1, 2, 3) + __builtin_shufflevector(pair, pair, 4, 5, 6, 7);
+// The sums of the 4 nodes of rows a, b, c, d, lane by lane ((n0 + n2) + (n1 + n3) each), as
+// the 4 nodes of one row.
+inline NodeRow SumNodes4(const NodeRow& a, const NodeRow& b, const NodeRow& c, const NodeRow& d) {
+  const NodeRow ab = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23) +
+                     __builtin_shufflevector(a, b, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31);
+  const NodeRow cd = __builtin_shufflevector(c, d, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23) +
+                     __builtin_shufflevector(c, d, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31);
+  return __builtin_shufflevector(ab, cd, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27) +
+         __builtin_shufflevector(ab, cd, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
+}
+
+// The row's first node in all 4 nodes.
+inline NodeRow FirstNodeEverywhere(const NodeRow& row) {
+  return __builtin_shufflevector(row, row, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3);
+}
+
+// Lanes 0-2, 4-6, 8-10, 12-14 (each node's xyz) moved to lanes 0-11; lanes 12-15 zero.
+inline NodeRow PackXyz(const NodeRow& row) {
+  const NodeRow zero{};
+  return __builtin_shufflevector(row, zero, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, 16, 16, 16, 16);
 }
 
 // Each node's mass (lane 3, 7, 11, 15) in all four of its lanes. GCC and clang (the fuzz build)

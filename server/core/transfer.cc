@@ -365,9 +365,10 @@ MPM_HOT_KERNEL void FlushBlock(const SparseGrid::ParticleBlock& pb, int pb_index
 // over j, T = sum_j w_j row_j and Tj = sum_j j w_j row_j; then per node k of the row
 // V = sum_i w_i T, M0 = sum_i i w_i T, M1 = sum_i w_i Tj; with the z weights v = sum_k w_k V_k
 // and the first moments m_a = sum w v_n idx_a are m0 = sum_k w_k M0_k, m1 = sum_k w_k M1_k,
-// m2 = sum_k k w_k V_k, and B = [m0 m1 m2] - v fx^T; *c = scale B.
+// m2 = sum_k k w_k V_k, and B = [m0 m1 m2] - v fx^T. Writes v and C = scale B (column
+// major) to out[0, 3) and out[3, 12), with one 16-lane store (out has 16 Reals).
 inline void GatherSums(const Vec4 (&local)[kLocal][kLocal][kLocal], const BSplineStencil& s,
-                       const Vec3i& lb, Real scale, Vec3* v, Mat3* c) {
+                       const Vec3i& lb, Real scale, Real* out) {
   constexpr int kRowReals = 4 * kLocal;  // Reals from one y row to the next
   NodeRow vr{}, m0r{}, m1r{};
   for (int i = 0; i < 3; ++i) {
@@ -384,15 +385,13 @@ inline void GatherSums(const Vec4 (&local)[kLocal][kLocal][kLocal], const BSplin
   const NodeRow wz{wz0, wz0, wz0, wz0, wz1, wz1, wz1, wz1, wz2, wz2, wz2, wz2, 0, 0, 0, 0};
   const NodeRow wzk{0, 0, 0, 0, wz1, wz1, wz1, wz1, 2 * wz2, 2 * wz2, 2 * wz2, 2 * wz2, 0, 0, 0, 0};
   const NodeRow vs = DropFourthNode(vr);
-  const NodeLanes vl = SumNodes(vs * wz), m0 = SumNodes(DropFourthNode(m0r) * wz),
-                  m1 = SumNodes(DropFourthNode(m1r) * wz), m2 = SumNodes(vs * wzk);
-  // Each output written once, whole: written piecewise and then reloaded, it would stall
-  // store-to-load forwarding.
-  const Vec3 vp(vl[0], vl[1], vl[2]);
-  Mat3 m;
-  m << m0[0], m1[0], m2[0], m0[1], m1[1], m2[1], m0[2], m1[2], m2[2];
-  *v = vp;
-  *c = scale * (m - vp * s.fx.transpose());
+  // Node groups: v, m0, m1, m2; then B's column a (group a + 1) = m_a - v fx_a, times scale.
+  const NodeRow sums = SumNodes4(vs * wz, DropFourthNode(m0r) * wz, DropFourthNode(m1r) * wz, vs * wzk);
+  const Real f0 = s.fx(0), f1 = s.fx(1), f2 = s.fx(2);
+  const NodeRow fx{0, 0, 0, 0, f0, f0, f0, f0, f1, f1, f1, f1, f2, f2, f2, f2};
+  constexpr NodeRow kFirstNode{1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const NodeRow scales = kFirstNode + scale * (Real(1) - kFirstNode);
+  StoreRow(out, PackXyz((sums - FirstNodeEverywhere(sums) * fx) * scales));
 }
 
 // G2P for the particles of one block; folds their speed and faults into `result`.
@@ -443,8 +442,7 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
   constexpr int kBatch = 16;
   alignas(64) Real grid_x[3][kBatch];
   alignas(64) StencilBatch<kBatch> stencils;
-  Vec3 velocities[kBatch];
-  Mat3 affine[kBatch];
+  alignas(64) Real sums[kBatch][16];  // per particle v, then C (column major): GatherSums
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
     GridPositions(ps, order, o0, nbatch, inv_dx, grid_x);
@@ -452,12 +450,12 @@ MPM_HOT_KERNEL void GatherBlock(const Model& model, Real dt, const SparseGrid::P
     for (int q = 0; q < nbatch; ++q) {
       const BSplineStencil s = stencils[q];
       // C = (4 / dx^2) sum w v (x_i - x_p)^T
-      GatherSums(local, s, LocalBase(s, pb.coord), 4 * inv_dx, &velocities[q], &affine[q]);
+      GatherSums(local, s, LocalBase(s, pb.coord), 4 * inv_dx, sums[q]);
     }
     for (int q = 0; q < nbatch; ++q) {
       const std::uint32_t p = order[o0 + q];
-      const Vec3& vp = velocities[q];
-      const Mat3& c = affine[q];
+      const Vec3 vp = Eigen::Map<const Vec3>(sums[q]);
+      const Mat3 c = Eigen::Map<const Mat3>(sums[q] + 3);
       ps.v[p] = vp;
       ps.c[p] = c;
       Vec3 x = ps.x[p] + dt * vp;
