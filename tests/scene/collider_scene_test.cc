@@ -165,7 +165,7 @@ TEST(ColliderSceneTest, PlateOneCellThickHoldsBackAFluidColumn) {
                    "transform": {"translation": {"x": 0.375, "y": 0.45, "z": 0.5}}}]
   })");
   Simulate(&s, 36);  // 0.3 s: free, its front would cross the domain in 0.1 s
-  float right = 0;
+  Real right = 0;
   for (const Vec3& x : s.state.particles.x) right = std::max(right, x.x());
   std::printf("plate: rightmost particle at x = %.4f, plate face at %.4f\n", right,
               0.375 - 0.03125 / 2);
@@ -248,7 +248,7 @@ TEST(ColliderSceneTest, MeshPlateOneCellThickHoldsBackAFluidColumn) {
   ASSERT_EQ(s.model.colliders.size(), 1u);
   ASSERT_TRUE(s.model.colliders[0].distance);
   Simulate(&s, 36);
-  float right = 0;
+  Real right = 0;
   for (const Vec3& x : s.state.particles.x) right = std::max(right, x.x());
   std::printf("mesh plate: rightmost particle at x = %.4f, plate face at %.4f\n", right,
               0.375 - dx / 2);

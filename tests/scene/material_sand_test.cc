@@ -143,7 +143,7 @@ SceneSetup RunFor(const Column& s, double seconds) {
 
 // Farthest particle from the back wall (x = 2 dx), m.
 double Front(const Particles& ps, double dx) {
-  float right = 0;
+  Real right = 0;
   for (const Vec3& x : ps.x) right = std::max(right, x.x());
   return double(right) - 2 * dx;
 }
