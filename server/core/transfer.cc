@@ -23,6 +23,7 @@
 #include "core/node_lanes.h"
 #include "core/polar3.h"
 #include "core/svd3.h"
+#include "core/svd3_lanes.h"
 
 namespace mpm {
 namespace {
@@ -178,9 +179,12 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   Mat3 affine[kBatch];
   alignas(64) Real grid_x[3][kBatch];
   alignas(64) StencilBatch<kBatch> st;
-  // Lanes of the elastic path: C, F, trial F, R, stress, Lame parameters.
+  // Lanes of the elastic path: C, F, trial F, R, stress, Lame parameters; of the SVD path
+  // (sand, plasticine): U, sigma, V of the trial F.
   alignas(64) corotated::Mat3Lanes<kBatch> lanes_c, lanes_f, lanes_trial, lanes_r, lanes_tau;
   alignas(64) Real lanes_mu[kBatch], lanes_lambda[kBatch];
+  alignas(64) corotated::Mat3Lanes<kBatch> lanes_u, lanes_v;
+  alignas(64) Real lanes_sigma[3][kBatch];
   // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
   alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
@@ -200,8 +204,15 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     };
     // Elastic particles and snow (whose stress needs only the polar rotation R while it is
     // inside its elastic band) go through the lanes below; the others one at a time.
-    int rotation[kBatch] = {};
-    int rotations = 0;
+    int rotation[kBatch] = {}, svd[kBatch] = {};
+    int rotations = 0, svds = 0;
+    const auto load_lane = [&](int b, std::uint32_t p) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          lanes_c.e[r][c][b] = ps.c[p](r, c);
+          lanes_f.e[r][c][b] = ps.f[p](r, c);
+        }
+    };
     for (int b = 0; b < nbatch; ++b) {
       const std::uint32_t p = order[o0 + b];
       const Material& mat = model.materials[ps.material[p]];
@@ -215,21 +226,21 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
         const Real h = mat.type == MaterialType::kSnow ? snow::Hardening(mat.hardening, ps.jp[p]) : Real(1);
         lanes_mu[b] = constants.mu * h;
         lanes_lambda[b] = constants.lambda * h;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) {
-            lanes_c.e[r][c][b] = ps.c[p](r, c);
-            lanes_f.e[r][c][b] = ps.f[p](r, c);
-          }
+        load_lane(b, p);
         rotation[b] = 1;
         ++rotations;
+      } else if (mat.type == MaterialType::kSand || mat.type == MaterialType::kPlasticine) {
+        load_lane(b, p);
+        svd[b] = 1;
+        ++svds;
       } else {
         one_particle(b, p);
       }
     }
-    if (rotations > 0) {
+    if (rotations + svds > 0) {
       for (int b = 0; b < kBatch; ++b) {
-        if (rotation[b]) continue;
-        for (int r = 0; r < 3; ++r)  // lanes without a particle of this path: C = 0, F = I
+        if (rotation[b] || svd[b]) continue;
+        for (int r = 0; r < 3; ++r)  // lanes without a particle of these paths: C = 0, F = I
           for (int c = 0; c < 3; ++c) {
             lanes_c.e[r][c][b] = 0;
             lanes_f.e[r][c][b] = r == c;
@@ -237,36 +248,65 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
         lanes_mu[b] = lanes_lambda[b] = 0;
       }
       corotated::TrialF(dt, lanes_c, lanes_f, &lanes_trial);
+    }
+    const auto lane = [](const corotated::Mat3Lanes<kBatch>& m, int b) {
+      Mat3 out;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) out(r, c) = m.e[r][c][b];
+      return out;
+    };
+    // Elastic and snow lanes that need the SVD after all (svd[b] = 2): snow outside its band
+    // (the clamp changes F and Jp) and F the polar iteration refuses (inverted, degenerate).
+    if (rotations > 0) {
       for (int b = 0; b < nbatch; ++b) {
         if (!rotation[b]) continue;
         const Material& mat = model.materials[ps.material[order[o0 + b]]];
-        if (mat.type != MaterialType::kSnow) continue;
-        Mat3 trial;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) trial(r, c) = lanes_trial.e[r][c][b];
-        // Outside the band the clamp changes F and Jp: the one-particle path, with its SVD.
-        if (!snow::InsideElasticBand(trial, mat.theta_c, mat.theta_s)) rotation[b] = 0;
+        if (mat.type == MaterialType::kSnow && !snow::InsideElasticBand(lane(lanes_trial, b), mat.theta_c, mat.theta_s)) {
+          rotation[b] = 0;
+          svd[b] = 2;
+          ++svds;
+        }
       }
       int converged[kBatch];
       corotated::PolarRotations(lanes_trial, &lanes_r, converged);
       corotated::KirchhoffStressesFromRotations(lanes_trial, lanes_r, lanes_mu, lanes_lambda, &lanes_tau);
       for (int b = 0; b < nbatch; ++b) {
+        if (!rotation[b]) continue;
+        if (!converged[b]) {
+          svd[b] = 2;
+          ++svds;
+          continue;
+        }
         const std::uint32_t p = order[o0 + b];
-        if (!rotation[b]) {
-          const Material& mat = model.materials[ps.material[p]];
-          if (mat.type == MaterialType::kElastic || mat.type == MaterialType::kSnow) one_particle(b, p);
-          continue;
-        }
-        if (!converged[b]) {  // inverted or degenerate F: the one-particle path's SVD
-          one_particle(b, p);
-          continue;
-        }
+        ps.f[p] = lane(lanes_trial, b);
+        set_affine(b, p, lane(lanes_tau, b));
+      }
+    }
+    if (svds > 0) {
+      // The SVD of the trial F across lanes; then per particle sand's or plasticine's return
+      // mapping (HenckyPlasticity's), snow's clamp, or the corotated stress.
+      Svd3Lanes(lanes_trial, &lanes_u, lanes_sigma, &lanes_v);
+      for (int b = 0; b < nbatch; ++b) {
+        if (!svd[b]) continue;
+        const std::uint32_t p = order[o0 + b];
+        const Material& mat = model.materials[ps.material[p]];
+        if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+        const Mat3 u = lane(lanes_u, b), v = lane(lanes_v, b);
+        Vec3 sigma(lanes_sigma[0][b], lanes_sigma[1][b], lanes_sigma[2][b]);
+        Mat3 f = lane(lanes_trial, b);
         Mat3 tau;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) {
-            ps.f[p](r, c) = lanes_trial.e[r][c][b];
-            tau(r, c) = lanes_tau.e[r][c][b];
+        if (mat.type == MaterialType::kSand) {
+          tau = sand::ReturnMapping(constants.cone, u, sigma, v, &f, &ps.jp[p]);
+        } else if (mat.type == MaterialType::kPlasticine) {
+          tau = plasticine::ReturnMapping(constants.yield, u, sigma, v, &f, &ps.jp[p]);
+        } else {  // elastic or snow (Lame parameters already hardened)
+          if (mat.type == MaterialType::kSnow) {
+            ps.jp[p] = snow::ProjectPlasticity(&sigma, ps.jp[p], mat.theta_c, mat.theta_s);
+            f = u * sigma.asDiagonal() * v.transpose();
           }
+          tau = corotated::KirchhoffStress(f, u, sigma, v, lanes_mu[b], lanes_lambda[b]);
+        }
+        ps.f[p] = f;
         set_affine(b, p, tau);
       }
     }

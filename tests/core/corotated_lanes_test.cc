@@ -11,17 +11,14 @@
 #include "core/constitutive/corotated.h"
 #include "core/polar3.h"
 #include "core/types.h"
+#include "support/random_rotation.h"
 
 namespace mpm::corotated {
 namespace {
 
 constexpr int kN = 16;
 
-Mat3 RandomRotation(std::mt19937* rng) {
-  std::normal_distribution<Real> n;
-  Eigen::Quaternion<Real> q(n(*rng), n(*rng), n(*rng), n(*rng));
-  return q.normalized().toRotationMatrix();
-}
+using mpm::test::RandomRotation;
 
 Mat3 Lane(const Mat3Lanes<kN>& m, int b) {
   Mat3 out;

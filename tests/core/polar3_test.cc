@@ -9,15 +9,12 @@
 #include "core/constitutive/corotated.h"
 #include "core/svd3.h"
 #include "core/types.h"
+#include "support/random_rotation.h"
 
 namespace mpm {
 namespace {
 
-Mat3 RandomRotation(std::mt19937* rng) {
-  std::normal_distribution<Real> n;
-  Eigen::Quaternion<Real> q(n(*rng), n(*rng), n(*rng), n(*rng));
-  return q.normalized().toRotationMatrix();
-}
+using test::RandomRotation;
 
 TEST(PolarRotationTest, MatchesSvdRotationOnStretchedRotatedMatrices) {
   std::mt19937 rng(21);
