@@ -21,8 +21,6 @@
 #include "core/hot_kernel.h"
 #include "core/layer_queue.h"
 #include "core/node_lanes.h"
-#include "core/polar3.h"
-#include "core/svd3.h"
 #include "core/svd3_lanes.h"
 
 namespace mpm {
@@ -98,53 +96,17 @@ inline void DeriveConstants(const Material& mat, int index, StressConstants* k) 
     k->yield = {k->mu, k->lambda, mat.yield_stress, mat.plastic_hardening};
 }
 
-// Updates F and Jp of a Hencky-strain plastic particle (sand, plasticine) from its trial F and
-// returns P(F) F^T. Every one needs the SVD of F for its log strain.
-inline Mat3 HenckyPlasticity(const Material& mat, const StressConstants& k, Mat3* f, Real* jp) {
-  Mat3 u, v;
-  Vec3 sigma;
-  Svd3(*f, &u, &sigma, &v);
-  if (mat.type == MaterialType::kSand) return sand::ReturnMapping(k.cone, u, sigma, v, f, jp);
-  return plasticine::ReturnMapping(k.yield, u, sigma, v, f, jp);
-}
-
-// Updates F (and Jp) of a solid particle and returns P(F) F^T; the fluid's comes from J.
-inline Mat3 StressAndPlasticity(const Material& mat, const StressConstants& k, Real dt,
-                                const Mat3& c, Mat3* f, Real* jp, Real j) {
+// P(F) F^T of a particle of the models without a lane path in ScatterBlock (viscous fluid,
+// Neo-Hookean), updating the Neo-Hookean F to (I + dt C) F.
+inline Mat3 OneParticleStress(const Material& mat, const StressConstants& k, Real dt,
+                              const Mat3& c, Mat3* f, Real j) {
   if (mat.type == MaterialType::kFluid) {
     if (mat.viscosity > 0)
       return fluid::KirchhoffStress(mat.bulk_modulus, j) + fluid::ViscousStress(mat.viscosity, c, j);
     return fluid::KirchhoffStress(mat.bulk_modulus, j);
   }
   *f = (Mat3::Identity() + dt * c) * *f;
-  switch (mat.type) {
-    case MaterialType::kNeoHookean: return neo_hookean::KirchhoffStress(*f, k.mu, k.lambda);
-    case MaterialType::kSand:
-    case MaterialType::kPlasticine: return HenckyPlasticity(mat, k, f, jp);
-    default: break;
-  }
-  Real mu = k.mu, lambda = k.lambda;
-  // Hardening uses the Jp of the previous step, as the seed does.
-  if (mat.type == MaterialType::kSnow) {
-    const Real h = snow::Hardening(mat.hardening, *jp);
-    mu *= h;
-    lambda *= h;
-  }
-  // Elastic particles, and snow whose singular values the clamp would leave as they are (F and
-  // Jp then stay), need only the polar rotation R = U V^T: Newton's iteration is far cheaper
-  // than an SVD, which remains the fallback for inverted or degenerate F.
-  if (Mat3 r; (mat.type == MaterialType::kElastic ||
-               snow::InsideElasticBand(*f, mat.theta_c, mat.theta_s)) &&
-              PolarRotation(*f, &r))
-    return corotated::KirchhoffStressFromRotation(*f, r, f->determinant(), mu, lambda);
-  Mat3 u, v;
-  Vec3 sigma;
-  Svd3(*f, &u, &sigma, &v);
-  if (mat.type == MaterialType::kSnow) {
-    *jp = snow::ProjectPlasticity(&sigma, *jp, mat.theta_c, mat.theta_s);
-    *f = u * sigma.asDiagonal() * v.transpose();
-  }
-  return corotated::KirchhoffStress(*f, u, sigma, v, mu, lambda);
+  return neo_hookean::KirchhoffStress(*f, k.mu, k.lambda);
 }
 
 // The positions in grid units (x / dx) of particles order[first + b], b < n, as
@@ -200,7 +162,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     const auto one_particle = [&](int b, std::uint32_t p) {
       const Material& mat = model.materials[ps.material[p]];
       if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
-      set_affine(b, p, StressAndPlasticity(mat, constants, dt, ps.c[p], &ps.f[p], &ps.jp[p], ps.j[p]));
+      set_affine(b, p, OneParticleStress(mat, constants, dt, ps.c[p], &ps.f[p], ps.j[p]));
     };
     // Elastic particles and snow (whose stress needs only the polar rotation R while it is
     // inside its elastic band) go through the lanes below; the others one at a time.
@@ -230,10 +192,11 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
         rotation[b] = 1;
         ++rotations;
       } else if (mat.type == MaterialType::kSand || mat.type == MaterialType::kPlasticine) {
+        lanes_mu[b] = lanes_lambda[b] = 0;  // unused: their constants come per particle below
         load_lane(b, p);
         svd[b] = 1;
         ++svds;
-      } else {
+      } else {  // viscous fluid, Neo-Hookean
         one_particle(b, p);
       }
     }
@@ -284,7 +247,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
     }
     if (svds > 0) {
       // The SVD of the trial F across lanes; then per particle sand's or plasticine's return
-      // mapping (HenckyPlasticity's), snow's clamp, or the corotated stress.
+      // mapping, snow's clamp, or the corotated stress.
       Svd3Lanes(lanes_trial, &lanes_u, lanes_sigma, &lanes_v);
       for (int b = 0; b < nbatch; ++b) {
         if (!svd[b]) continue;

@@ -2,11 +2,20 @@
 #include "core/transfer.h"
 
 #include <cstring>
+#include <map>
 #include <random>
+#include <tuple>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "core/bspline_weights.h"
+#include "core/constitutive/corotated.h"
+#include "core/constitutive/fluid.h"
+#include "core/constitutive/neo_hookean.h"
+#include "core/constitutive/plasticine.h"
+#include "core/constitutive/sand.h"
+#include "core/constitutive/snow.h"
 #include "core/grid_update.h"
 #include "core/sparse_grid.h"
 #include "core/svd3.h"
@@ -188,6 +197,115 @@ TEST(TransferTest, SnowInsideTheBandKeepsFAndJpOutsideIsClamped) {
   EXPECT_NEAR(clamped.sigma(0), 1 + snow.theta_s, 1e-6);
   EXPECT_NEAR(clamped.sigma(2), 1, 1e-6);
   EXPECT_NEAR(ps.jp[1], 0.9 * 1.02 / (1 + double(snow.theta_s)), 1e-6);
+}
+
+// P2G's batched paths (stress across vector lanes, SVDs across lanes, one particle at a time)
+// against the one-particle models evaluated here: particles of every model, mixed in the
+// batches of one block, some snow outside its band and some elastic F inverted (the SVD
+// fallbacks); the updated F and Jp and every node's mass and momentum.
+TEST(TransferTest, P2GStressOfMixedBatchesIsEachModelsOwn) {
+  Model model = testing::WeightlessModel(32);
+  Material sand, plasticine, neo, honey = model.materials[0];
+  sand.type = MaterialType::kSand;
+  sand.cohesion = 20;
+  plasticine.type = MaterialType::kPlasticine;
+  plasticine.yield_stress = 30;
+  neo.type = MaterialType::kNeoHookean;
+  honey.viscosity = 0.5f;
+  for (const Material& m : {sand, plasticine, neo, honey}) model.materials.push_back(m);
+  const int kModels = static_cast<int>(model.materials.size());  // fluid, elastic, snow, ...
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> in_block(0.02f, 0.1f), small(-0.05f, 0.05f), rate(-20, 20);
+  Particles ps;
+  for (int i = 0; i < 70; ++i) {
+    const Real m = 1e-5f * (1 + Real(i % 5) / 4);
+    const auto material = static_cast<std::uint16_t>(i * 3 % kModels);
+    ps.Add(Vec3(0.5f + in_block(rng), 0.5f + in_block(rng), 0.5f + in_block(rng)),
+           Vec3(small(rng), small(rng), small(rng)), m, m * Real(1.1), material, 0);
+    Mat3 f = Mat3::Identity(), c;
+    for (int k = 0; k < 9; ++k) {
+      f.data()[k] += 4 * small(rng);  // stretches up to about 20%: snow leaves its band
+      c.data()[k] = rate(rng);
+    }
+    if (material == 1 && i % 3 == 0) f.col(0) = -f.col(0);  // inverted: the SVD fallback
+    ps.f[std::size_t(i)] = f;
+    ps.c[std::size_t(i)] = c;
+    ps.jp[std::size_t(i)] = material == 2 ? Real(0.95) : Real(1);
+    ps.j[std::size_t(i)] = 1 + small(rng);
+  }
+  const Particles before = ps;
+  const Real dt = 1e-4f;
+  SparseGrid grid;
+  grid.Configure(model.resolution);
+  grid.Rebuild(ps.x, model.dx);
+  ASSERT_FALSE(ParticleToGrid(model, dt, &ps, &grid).any());
+
+  // The reference, one particle at a time, in double where it adds up.
+  std::map<std::tuple<int, int, int>, Eigen::Vector4d> nodes;
+  int outside_band = 0;
+  for (std::size_t p = 0; p < before.size(); ++p) {
+    SCOPED_TRACE(p);
+    const Material& mat = model.materials[before.material[p]];
+    const Real mu = mat.Mu(), lambda = mat.Lambda();
+    Mat3 f = (Mat3::Identity() + dt * before.c[p]) * before.f[p];
+    Real jp = before.jp[p];
+    Mat3 tau;
+    if (mat.type == MaterialType::kFluid) {
+      tau = fluid::KirchhoffStress(mat.bulk_modulus, before.j[p]) +
+            fluid::ViscousStress(mat.viscosity, before.c[p], before.j[p]);
+      f = before.f[p];
+    } else if (mat.type == MaterialType::kNeoHookean) {
+      tau = neo_hookean::KirchhoffStress(f, mu, lambda);
+    } else {
+      const Svd3Result<Real> svd = Svd3(f);
+      Vec3 sigma = svd.sigma;
+      if (mat.type == MaterialType::kSand) {
+        tau = sand::ReturnMapping({mu, lambda, mat.SandAlpha(), mat.SandTipStrain()}, svd.u, sigma, svd.v, &f, &jp);
+      } else if (mat.type == MaterialType::kPlasticine) {
+        tau = plasticine::ReturnMapping({mu, lambda, mat.yield_stress, mat.plastic_hardening}, svd.u, sigma,
+                                        svd.v, &f, &jp);
+      } else {
+        const Real h = mat.type == MaterialType::kSnow ? snow::Hardening(mat.hardening, jp) : Real(1);
+        if (mat.type == MaterialType::kSnow) {
+          const Real jp_before = jp;
+          jp = snow::ProjectPlasticity(&sigma, jp, mat.theta_c, mat.theta_s);
+          outside_band += jp != jp_before;
+          f = svd.u * sigma.asDiagonal() * svd.v.transpose();
+        }
+        tau = corotated::KirchhoffStress(f, svd.u, sigma, svd.v, mu * h, lambda * h);
+      }
+    }
+    const Real scale = 1 + f.norm();
+    EXPECT_LT((ps.f[p] - f).norm(), 2e-5f * scale);
+    EXPECT_NEAR(ps.jp[p], jp, 2e-5f * std::abs(jp));
+    // Scatter: w (m v + (m C - 4 dt / dx^2 V0 tau) (x_i - x_p)).
+    const Eigen::Matrix3d a = (before.mass[p] * before.c[p].cast<double>() -
+                               (4.0 * dt / (model.dx * model.dx)) * before.vol0[p] * tau.cast<double>());
+    const BSplineStencil st = QuadraticStencil(before.x[p] / model.dx);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) {
+          const double w = double(st.w[0][i]) * st.w[1][j] * st.w[2][k];
+          const Eigen::Vector3d offset =
+              (Eigen::Vector3d(st.base(0) + i, st.base(1) + j, st.base(2) + k) * double(model.dx) -
+               before.x[p].cast<double>());
+          const Eigen::Vector3d mv = before.mass[p] * before.v[p].cast<double>() + a * offset;
+          Eigen::Vector4d& node = nodes.try_emplace({st.base(0) + i, st.base(1) + j, st.base(2) + k},
+                                                    Eigen::Vector4d::Zero()).first->second;
+          node += w * Eigen::Vector4d(mv(0), mv(1), mv(2), before.mass[p]);
+        }
+  }
+  EXPECT_GT(outside_band, 0);  // the snow clamp's path is taken
+  double largest = 0;
+  for (const auto& [key, node] : nodes) largest = std::max(largest, node.head<3>().cwiseAbs().maxCoeff());
+  for (const auto& [key, node] : nodes) {
+    const auto [i, j, k] = key;
+    const int slot = grid.FindBlock(Vec3i(i, j, k));
+    ASSERT_GE(slot, 0);
+    const GridNode& g = grid.block_nodes(slot)[NodeInBlock(i % kBlockWidth, j % kBlockWidth, k % kBlockWidth)];
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(g.v[c], node(c), 1e-4 * largest) << i << " " << j << " " << k;
+    EXPECT_NEAR(g.m, node(3), 1e-6 * node(3) + 1e-12);
+  }
 }
 
 TEST(TransferTest, FusedStagesEqualSeparateStagesBitwise) {
