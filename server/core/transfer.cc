@@ -180,7 +180,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       const Material& mat = model.materials[ps.material[p]];
       if (mat.type == MaterialType::kFluid && mat.viscosity <= 0) {
         // Inviscid fluid: tau = K (J - 1) I, so the stress term is a diagonal.
-        const Real pressure = stress_scale * ps.vol0[p] * (mat.bulk_modulus * (ps.j[p] - 1));
+        const Real pressure = stress_scale * ps.vol0[p] * fluid::KirchhoffPressure(mat.bulk_modulus, ps.j[p]);
         affine[b] = (ps.mass[p] * dx) * ps.c[p] + (pressure * dx) * Mat3::Identity();
       } else if (mat.type == MaterialType::kElastic || mat.type == MaterialType::kSnow) {
         if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);

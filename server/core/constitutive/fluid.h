@@ -12,8 +12,11 @@
 namespace mpm::fluid {
 
 // Returns the seed's stand-in for P(F) F^T: K (J - 1) I, in Pa. `j` is the volume ratio.
+// The diagonal entry of the Kirchhoff stress below, K (J - 1), Pa.
+inline Real KirchhoffPressure(Real bulk_modulus, Real j) { return bulk_modulus * (j - 1); }
+
 inline Mat3 KirchhoffStress(Real bulk_modulus, Real j) {
-  return Mat3::Identity() * (bulk_modulus * (j - 1));
+  return Mat3::Identity() * KirchhoffPressure(bulk_modulus, j);
 }
 
 // Newtonian viscous Kirchhoff stress J 2 mu dev(sym C), Pa, for the dynamic viscosity mu
