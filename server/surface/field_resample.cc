@@ -2,9 +2,9 @@
 // field's grid (density_field.h). Per fine block: the coarse nodes whose B-spline reaches the
 // block and a 2-node margin around it (the box) bound phi there (phi is a convex combination of
 // them), which decides whether the block needs its samples. Cheapest first: the bounds of the
-// coarse blocks overlapping the box, then those of their 2 x 2 x 2 node cells overlapping it,
-// then the box itself, gathered into a small dense array; if the block needs samples, three
-// separable passes (z, y, x) of 3 taps each.
+// coarse blocks overlapping the box, then those of their 2 x 2 x 2 node cells overlapping it;
+// if the block needs samples, three separable passes of 3 taps each in rows of 8 lanes: z
+// (reading the coarse blocks' rows in place), then y, then x.
 #include <omp.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "surface/density_field.h"
+#include "surface/hot_kernel.h"
 #include "surface/slabs.h"
 
 namespace mpm {
@@ -46,6 +47,9 @@ inline Tap TapAt(long long node, double ratio) {  // ratio = h / a
 struct AxisTaps {
   Tap taps[kW];
   int lo, dim, slo, sdim;
+  // The taps as a dense sdim x kW matrix (row k: the weights of coarse node slo + k for the kW
+  // fine nodes, mostly 0), for the z pass.
+  std::vector<float> dense;
 };
 
 AxisTaps AxisTapsAt(long long first_node, double ratio) {
@@ -55,47 +59,76 @@ AxisTaps AxisTapsAt(long long first_node, double ratio) {
   t.dim = TapAt(first_node + kW - 1 + kMargin, ratio).base + 3 - t.lo;
   t.slo = t.taps[0].base;
   t.sdim = t.taps[kW - 1].base + 3 - t.slo;
+  t.dense.assign(std::size_t(t.sdim) * kW, 0.f);
+  for (int m = 0; m < kW; ++m)
+    for (int c = 0; c < 3; ++c) t.dense[std::size_t(t.taps[m].base - t.slo + c) * kW + m] = t.taps[m].w[c];
   return t;
 }
 
-// phi at a block's nodes from the coarse nodes they read, [slo, slo + sdim) per axis (`dim`,
-// z fastest): z, then y, then x, 3 taps each. The taps are copied: read through the pointers,
-// they would be reloaded on every store.
-void SampleBlock(const float* box, const Vec3i& dim, const AxisTaps* const taps[3], float* pass_z,
-                 float* pass_y, float* out) {
-  for (int r = 0; r < dim(0) * dim(1); ++r) {
-    const float* row = box + std::size_t(r) * dim(2);
-    float* o = pass_z + std::size_t(r) * kW;
-    for (int m = 0; m < kW; ++m) {
-      const Tap t = taps[2]->taps[m];
-      const float* v = row + (t.base - taps[2]->slo);
-      o[m] = t.w[0] * v[0] + t.w[1] * v[1] + t.w[2] * v[2];
-    }
+using Float8 = float __attribute__((vector_size(kW * sizeof(float))));
+
+// Row loads and stores (by pointer: a vector passed by value changes the ABI without AVX).
+inline void Load8(const float* p, Float8* v) { std::memcpy(v, p, sizeof *v); }
+inline void Store8(float* p, const Float8& v) { std::memcpy(p, &v, sizeof v); }
+
+// The coarse blocks a fine block's box overlaps: slots (-1: none) of blocks lo .. lo + n - 1
+// (internal block coordinates), z fastest.
+struct CoarseBlocks {
+  const DensityField* field;
+  Vec3i lo, n;
+  const int* slots;
+  const float* Values(int bi, int bj, int bk) const {
+    const int s = slots[((bi - lo(0)) * n(1) + (bj - lo(1))) * n(2) + (bk - lo(2))];
+    return s < 0 ? nullptr : field->block_values(s);
   }
-  for (int i = 0; i < dim(0); ++i)
+};
+
+// phi at a block's nodes from the coarse nodes they read, [slo, slo + sdim) per axis
+// (world coarse nodes; internal ones are shifted by `cshift`): z, then y, then x, in rows of
+// kW lanes. The z pass reads the coarse blocks' rows in place and multiplies them by the dense
+// tap matrix (a weight of 0 adds nothing: each node sums its 3 taps in order; a missing coarse
+// block adds nothing).
+MPM_SURFACE_KERNEL void SampleBlock(const CoarseBlocks& coarse, int cshift, const Vec3i& slo,
+                                    const Vec3i& sdim, const AxisTaps* const taps[3], float* pass_z,
+                                    float* pass_y, float* out) {
+  const float* dense = taps[2]->dense.data();
+  Float8 w, a, b, c;
+  const int k0 = slo(2) + cshift;  // internal coarse z node of row element 0
+  for (int i = 0; i < sdim(0); ++i)
+    for (int j = 0; j < sdim(1); ++j) {
+      const int ci = slo(0) + i + cshift, cj = slo(1) + j + cshift;
+      Float8 o = {};
+      for (int k = 0; k < sdim(2);) {
+        const int bk = (k0 + k) >> kFieldBlockBits;
+        const int end = std::min(sdim(2), (bk + 1) * kW - k0);
+        if (const float* v = coarse.Values(ci >> kFieldBlockBits, cj >> kFieldBlockBits, bk)) {
+          const float* row = v + FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), 0) - bk * kW + k0;
+          for (; k < end; ++k) {
+            Load8(dense + std::size_t(k) * kW, &w);
+            o += row[k] * w;
+          }
+        }
+        k = end;
+      }
+      Store8(pass_z + (std::size_t(i) * sdim(1) + j) * kW, o);
+    }
+  for (int i = 0; i < sdim(0); ++i)
     for (int mj = 0; mj < kW; ++mj) {
       const Tap t = taps[1]->taps[mj];
-      const float* r = pass_z + (std::size_t(i) * dim(1) + (t.base - taps[1]->slo)) * kW;
-      float* o = pass_y + (std::size_t(i) * kW + mj) * kW;
-      for (int m = 0; m < kW; ++m) o[m] = t.w[0] * r[m] + t.w[1] * r[kW + m] + t.w[2] * r[2 * kW + m];
+      const float* r = pass_z + (std::size_t(i) * sdim(1) + (t.base - taps[1]->slo)) * kW;
+      Load8(r, &a), Load8(r + kW, &b), Load8(r + 2 * kW, &c);
+      Store8(pass_y + (std::size_t(i) * kW + mj) * kW, t.w[0] * a + t.w[1] * b + t.w[2] * c);
     }
   for (int mi = 0; mi < kW; ++mi) {
     const Tap t = taps[0]->taps[mi];
     const float* r = pass_y + std::size_t(t.base - taps[0]->slo) * kW * kW;
     float* o = out + FieldNodeInBlock(mi, 0, 0);
-    for (int q = 0; q < kW * kW; ++q) o[q] = t.w[0] * r[q] + t.w[1] * r[kW * kW + q] + t.w[2] * r[2 * kW * kW + q];
+    for (int q = 0; q < kW * kW; q += kW) {
+      Load8(r + q, &a), Load8(r + kW * kW + q, &b), Load8(r + 2 * kW * kW + q, &c);
+      Store8(o + q, t.w[0] * a + t.w[1] * b + t.w[2] * c);
+    }
   }
 }
-
-// Copies n floats with fixed-size moves (a loop here would become a call to memcpy).
-inline void CopyRun(const float* src, int n, float* dst) {
-  int k = 0;
-  for (; k + 4 <= n; k += 4) std::memcpy(dst + k, src + k, 4 * sizeof(float));
-  if (n - k >= 2) std::memcpy(dst + k, src + k, 2 * sizeof(float)), k += 2;
-  if (k < n) dst[k] = src[k];
-}
-
-constexpr float kZeros[kW] = {};  // a run of a missing coarse block
 
 }  // namespace
 
@@ -187,7 +220,7 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
   bool stopped = false;
 #pragma omp parallel if (num >= kMinParallelBlocks)
   {
-    std::vector<float> box, pass_z, pass_y;  // per thread, kept for the call
+    std::vector<float> pass_z, pass_y;  // per thread, kept for the call
     std::vector<int> cslots;                 // coarse blocks overlapping the box, z fastest
     // Runs of 32 blocks per grab: with 4, threads wrote neighbouring slots' bounds and classes
     // (the same cache lines) all the time.
@@ -243,36 +276,6 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
             }
         cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       }
-      if (cls == 1) {
-        // Needs samples: gather the coarse nodes they read, one coarse block at a time (the
-        // slots found above).
-        const Vec3i slo(taps[0]->slo, taps[1]->slo, taps[2]->slo);
-        box.resize(std::size_t(sdim.prod()));
-        const int* cs = cslots.data();
-        for (int bi = blo(0); bi <= bhi(0); ++bi)
-          for (int bj = blo(1); bj <= bhi(1); ++bj)
-            for (int bk = blo(2); bk <= bhi(2); ++bk, ++cs) {
-              Vec3i r0, r1;  // box range this coarse block covers
-              const Vec3i b(bi, bj, bk);
-              for (int a = 0; a < 3; ++a) {
-                r0(a) = std::max(0, b(a) * kW - cshift - slo(a));
-                r1(a) = std::min(sdim(a), (b(a) + 1) * kW - cshift - slo(a));
-              }
-              const int run = r1(2) - r0(2);
-              if (run <= 0) continue;
-              for (int i = r0(0); i < r1(0); ++i)
-                for (int j = r0(1); j < r1(1); ++j) {
-                  float* row = box.data() + (std::size_t(i) * sdim(1) + j) * sdim(2) + r0(2);
-                  if (*cs < 0) {
-                    CopyRun(kZeros, run, row);
-                    continue;
-                  }
-                  const int ci = slo(0) + i + cshift, cj = slo(1) + j + cshift, ck = slo(2) + r0(2) + cshift;
-                  CopyRun(coarse.block_values(*cs) + FieldNodeInBlock(ci & (kW - 1), cj & (kW - 1), ck & (kW - 1)),
-                          run, row);
-                }
-            }
-      }
       if (cls != 1) {
         const float fill = cls == 2 ? mn : 0.f;
         std::fill(out, out + kFieldBlockNodes, fill);
@@ -281,7 +284,9 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
       }
       pass_z.resize(std::size_t(sdim(0)) * sdim(1) * kW);
       pass_y.resize(std::size_t(sdim(0)) * kW * kW);
-      SampleBlock(box.data(), sdim, taps, pass_z.data(), pass_y.data(), out);
+      const CoarseBlocks blocks{&coarse, blo, bhi - blo + Vec3i::Ones(), cslots.data()};
+      const Vec3i slo(taps[0]->slo, taps[1]->slo, taps[2]->slo);
+      SampleBlock(blocks, cshift, slo, sdim, taps, pass_z.data(), pass_y.data(), out);
       const Eigen::Map<const Eigen::Array<float, kFieldBlockNodes, 1>> samples(out);
       block_min_[slot] = samples.minCoeff();
       block_max_[slot] = std::max(samples.maxCoeff(), 0.f);
