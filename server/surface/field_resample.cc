@@ -267,13 +267,17 @@ bool DensityField::Resample(const DensityField& coarse, float iso, const CancelF
               }
               const std::array<float, 2>* sub = sub_bounds_.data() + std::size_t(*cs) * kSub * kSub * kSub;
               for (int i = q0(0); i <= q1(0); ++i)
-                for (int j = q0(1); j <= q1(1); ++j)
+                for (int j = q0(1); j <= q1(1); ++j) {
                   for (int k = q0(2); k <= q1(2); ++k) {
                     const std::array<float, 2>& bound = sub[(i * kSub + j) * kSub + k];
                     mn = std::min(mn, bound[0]);
                     mx = std::max(mx, bound[1]);
                   }
+                  // The bounds straddle iso: the block needs samples whatever the rest holds.
+                  if (mn < iso && mx >= iso) goto classified;
+                }
             }
+      classified:
         cls = mx < iso ? 0 : mn >= iso ? 2 : 1;
       }
       if (cls != 1) {
