@@ -20,5 +20,6 @@ target_compile_definitions(mpm_core PUBLIC $<$<BOOL:${MPM_DOUBLE}>:MPM_DOUBLE>)
 # The AVX-512 clones (hot_kernel.h) pass 64-byte rows (node_lanes.h) between inlined helpers;
 # GCC's note that such returns change the ABI without AVX-512 does not apply to inlined code.
 set_source_files_properties(grid_update.cc sparse_grid.cc collider_contact.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)
-# transfer.cc's lane loops (svd3_lanes.h) take square roots: without errno they vectorise.
-set_source_files_properties(transfer.cc PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-fno-math-errno")
+# transfer.cc's lane loops (svd3_lanes.h, lane_math.h) take square roots and selects: without
+# errno and floating-point traps (neither changes a value) they vectorise for AVX2 too.
+set_source_files_properties(transfer.cc PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-fno-math-errno;-fno-trapping-math")

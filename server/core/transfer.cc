@@ -15,7 +15,9 @@
 #include "core/constitutive/fluid.h"
 #include "core/constitutive/neo_hookean.h"
 #include "core/constitutive/plasticine.h"
+#include "core/constitutive/plasticine_lanes.h"
 #include "core/constitutive/sand.h"
+#include "core/constitutive/sand_lanes.h"
 #include "core/constitutive/snow.h"
 #include "core/grid_update.h"
 #include "core/hot_kernel.h"
@@ -147,6 +149,11 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   alignas(64) Real lanes_mu[kBatch], lanes_lambda[kBatch];
   alignas(64) corotated::Mat3Lanes<kBatch> lanes_u, lanes_v;
   alignas(64) Real lanes_sigma[3][kBatch];
+  // Sand's and plasticine's lanes: constants, Jp, the new F and the stress.
+  alignas(64) sand::ConeLanes<kBatch> cone;
+  alignas(64) plasticine::YieldLanes<kBatch> yield;
+  alignas(64) Real sand_jp[kBatch], clay_jp[kBatch];
+  alignas(64) corotated::Mat3Lanes<kBatch> sand_f, sand_tau, clay_f, clay_tau;
   // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
   alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
@@ -246,31 +253,62 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
       }
     }
     if (svds > 0) {
-      // The SVD of the trial F across lanes; then per particle sand's or plasticine's return
-      // mapping, snow's clamp, or the corotated stress.
+      // The SVD of the trial F across lanes; then sand's and plasticine's return mappings
+      // across lanes, and per particle snow's clamp or the corotated stress.
       Svd3Lanes(lanes_trial, &lanes_u, lanes_sigma, &lanes_v);
+      int kind[kBatch] = {};  // 1: sand, 2: plasticine
+      int sands = 0, clays = 0;
+      for (int b = 0; b < nbatch; ++b) {
+        if (svd[b] != 1) continue;
+        const std::uint32_t p = order[o0 + b];
+        const Material& mat = model.materials[ps.material[p]];
+        if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+        if (mat.type == MaterialType::kSand) {
+          cone.Set(b, constants.cone);
+          sand_jp[b] = ps.jp[p];
+          kind[b] = 1;
+          ++sands;
+        } else {
+          yield.Set(b, constants.yield);
+          clay_jp[b] = ps.jp[p];
+          kind[b] = 2;
+          ++clays;
+        }
+      }
+      // Lanes without a particle of the model compute on benign values.
+      if (sands > 0) {
+        for (int b = 0; b < kBatch; ++b)
+          if (kind[b] != 1) cone.Set(b, {1, 0, 0, 0}), sand_jp[b] = 1;
+        sand_f = lanes_trial;
+        sand::ReturnMappings(cone, lanes_u, lanes_sigma, lanes_v, &sand_f, sand_jp, &sand_tau);
+      }
+      if (clays > 0) {
+        for (int b = 0; b < kBatch; ++b)
+          if (kind[b] != 2) yield.Set(b, {1, 0, 0, 0}), clay_jp[b] = 1;
+        clay_f = lanes_trial;
+        plasticine::ReturnMappings(yield, lanes_u, lanes_sigma, lanes_v, &clay_f, clay_jp, &clay_tau);
+      }
       for (int b = 0; b < nbatch; ++b) {
         if (!svd[b]) continue;
         const std::uint32_t p = order[o0 + b];
         const Material& mat = model.materials[ps.material[p]];
-        if (ps.material[p] != constants.material) DeriveConstants(mat, ps.material[p], &constants);
+        if (kind[b]) {
+          const bool is_sand = kind[b] == 1;
+          ps.f[p] = lane(is_sand ? sand_f : clay_f, b);
+          ps.jp[p] = is_sand ? sand_jp[b] : clay_jp[b];
+          set_affine(b, p, lane(is_sand ? sand_tau : clay_tau, b));
+          continue;
+        }
+        // Elastic or snow (Lame parameters already hardened).
         const Mat3 u = lane(lanes_u, b), v = lane(lanes_v, b);
         Vec3 sigma(lanes_sigma[0][b], lanes_sigma[1][b], lanes_sigma[2][b]);
         Mat3 f = lane(lanes_trial, b);
-        Mat3 tau;
-        if (mat.type == MaterialType::kSand) {
-          tau = sand::ReturnMapping(constants.cone, u, sigma, v, &f, &ps.jp[p]);
-        } else if (mat.type == MaterialType::kPlasticine) {
-          tau = plasticine::ReturnMapping(constants.yield, u, sigma, v, &f, &ps.jp[p]);
-        } else {  // elastic or snow (Lame parameters already hardened)
-          if (mat.type == MaterialType::kSnow) {
-            ps.jp[p] = snow::ProjectPlasticity(&sigma, ps.jp[p], mat.theta_c, mat.theta_s);
-            f = u * sigma.asDiagonal() * v.transpose();
-          }
-          tau = corotated::KirchhoffStress(f, u, sigma, v, lanes_mu[b], lanes_lambda[b]);
+        if (mat.type == MaterialType::kSnow) {
+          ps.jp[p] = snow::ProjectPlasticity(&sigma, ps.jp[p], mat.theta_c, mat.theta_s);
+          f = u * sigma.asDiagonal() * v.transpose();
         }
         ps.f[p] = f;
-        set_affine(b, p, tau);
+        set_affine(b, p, corotated::KirchhoffStress(f, u, sigma, v, lanes_mu[b], lanes_lambda[b]));
       }
     }
     GridPositions(ps, order, o0, nbatch, inv_dx, grid_x);
