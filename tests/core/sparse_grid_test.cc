@@ -323,6 +323,12 @@ TEST(SparseGridTest, RebuildIsTheSameForAnyThreadCount) {
     EXPECT_EQ(x.reach, y.reach);
     EXPECT_TRUE(x.lo[0] == y.lo[0] && x.lo[1] == y.lo[1] && x.hi[0] == y.hi[0] && x.hi[1] == y.hi[1]);
   }
+  // Every grid slot, the neighbour-only ones too (numbered in block, neighbour order).
+  for (int slot = 0; slot < one.num_blocks(); ++slot) {
+    EXPECT_EQ(one.block_coord(slot), many.block_coord(slot)) << slot;
+    EXPECT_EQ(one.sources(slot), many.sources(slot)) << slot;
+    EXPECT_EQ(one.first_source(slot), many.first_source(slot)) << slot;
+  }
 }
 
 // A second Rebuild visits the particles in the first one's order: blocks are numbered by first
