@@ -2,15 +2,15 @@
 // calls): the return mappings of constitutive/hencky_lanes.h take them for a batch of
 // particles at once. For T = float or double (mpm::Real).
 //
-// Log(x), x positive, normal and finite: x = 2^e m with m in [sqrt(1/2), sqrt(2)), log m =
-// 2 atanh(t) = 2 (t + t^3 / 3 + ...) with t = (m - 1) / (m + 1), |t| <= 0.172 (5 terms in
-// float, 12 in double; written around the exact m - 1 as fdlibm does), plus e log 2 in two
-// parts. Exp(x): x = n log 2 + r, |r| <= log(2) / 2,
-// exp(r) by its Taylor polynomial (degree 7 in float, 13 in double), times 2^n built from its
-// bits, for x where the result is normal (float [-87, 88], double [-708, 709]; beyond: +inf
-// or 0). Both within 1 ulp of std::log and std::exp (tests/core/lane_math_test.cc); infinity
-// and NaN pass through. Selects, not branches: with -fno-trapping-math (transfer.cc) the
-// loops vectorise for AVX2 as well as AVX-512.
+// Log(x), x positive and finite (a subnormal x is scaled up first): x = 2^e m with m in
+// [sqrt(1/2), sqrt(2)), log m = 2 atanh(t) = 2 (t + t^3 / 3 + ...) with t = (m - 1) / (m + 1),
+// |t| <= 0.172 (5 terms in float, 12 in double; written around the exact m - 1 as fdlibm
+// does), plus e log 2 in two parts. Exp(x): x = n log 2 + r, |r| <= log(2) / 2, exp(r) by its
+// Taylor polynomial (degree 7 in float, 13 in double), times 2^n built from its bits, for x
+// where the result is normal (float [-87, 88], double [-708, 709]; beyond: +inf or 0). Both
+// within 1 ulp of std::log and std::exp (tests/core/lane_math_test.cc); zero, infinity,
+// negative x and NaN give what std's give. Selects, not branches: with -fno-trapping-math
+// (transfer.cc) the loops vectorise for AVX2 as well as AVX-512.
 #pragma once
 
 #include <bit>
@@ -48,13 +48,17 @@ inline constexpr T kReciprocal[16] = {0,          T(1) / 1,  T(1) / 2,  T(1) / 3
                                       T(1) / 6,  T(1) / 7,  T(1) / 8,  T(1) / 9,  T(1) / 10, T(1) / 11,
                                       T(1) / 12, T(1) / 13, T(1) / 14, T(1) / 15};
 
-// Natural logarithm of a positive normal finite x (anything else: unspecified).
+// Natural logarithm; 0, infinity, negative x and NaN as std::log.
 template <typename T>
 inline T Log(T x) {
   using F = FloatFormat<T>;
   using Bits = typename F::Bits;
-  const Bits bits = std::bit_cast<Bits>(x);
-  std::int32_t e = static_cast<std::int32_t>(bits >> F::kMantissaBits) - F::kBias;
+  // A subnormal x is scaled into the normal range first (2^(mantissa bits + 2)).
+  constexpr int kScaleBits = F::kMantissaBits + 2;
+  const bool tiny = x < std::numeric_limits<T>::min();
+  const T scaled = x * T(Bits(1) << kScaleBits);
+  const Bits bits = std::bit_cast<Bits>(tiny ? scaled : x);
+  std::int32_t e = static_cast<std::int32_t>(bits >> F::kMantissaBits) - F::kBias - (tiny ? kScaleBits : 0);
   constexpr Bits kMantissa = (Bits(1) << F::kMantissaBits) - 1;
   T m = std::bit_cast<T>((bits & kMantissa) | (Bits(F::kBias) << F::kMantissaBits));  // [1, 2)
   // Both sides computed, then selected: a product inside a conditional keeps the branch (it
@@ -74,8 +78,10 @@ inline T Log(T x) {
   r *= 2 * t2;
   const T n = static_cast<T>(e);
   const T result = n * F::kLn2Hi + ((f - t * (f - r)) + n * F::kLn2Lo);
-  // +inf and NaN come through as std::log gives them (so faults stay visible downstream).
-  return x < std::numeric_limits<T>::infinity() ? result : x + x;
+  // Elsewhere what std::log gives (so faults stay visible downstream): log 0 = -inf,
+  // log(+inf) = +inf, NaN for a negative x or NaN.
+  const T special = x == 0 ? -std::numeric_limits<T>::infinity() : x > 0 ? x : std::numeric_limits<T>::quiet_NaN();
+  return x > 0 && x < std::numeric_limits<T>::infinity() ? result : special;
 }
 
 // e^x (clamped into the normal range, see above).

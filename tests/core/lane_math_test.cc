@@ -1,5 +1,6 @@
 // core/lane_math.h: log and exp within 1 ulp of std::log and std::exp over their ranges, in
-// float and double; exact at 1 and 0; infinity, NaN and the ends of exp's range as std's.
+// float and double; exact at 1 and 0; zero, subnormals, negative numbers, infinity, NaN and
+// the ends of exp's range as std's.
 #include "core/lane_math.h"
 
 #include <cmath>
@@ -63,6 +64,14 @@ TYPED_TEST(LaneMathTest, InfinityNanAndRangeEndsAsStd) {
   const T inf = std::numeric_limits<T>::infinity(), nan = std::numeric_limits<T>::quiet_NaN();
   EXPECT_EQ(Log(inf), inf);
   EXPECT_TRUE(std::isnan(Log(nan)));
+  EXPECT_TRUE(std::isnan(Log(T(-1))));
+  EXPECT_TRUE(std::isnan(Log(-inf)));
+  EXPECT_EQ(Log(T(0)), -inf);
+  EXPECT_EQ(Log(-T(0)), -inf);
+  // Subnormals, as std::log.
+  for (const T x : {std::numeric_limits<T>::denorm_min(), std::numeric_limits<T>::min() / 3,
+                    std::numeric_limits<T>::min() * T(0.999)})
+    EXPECT_LE(Ulps(Log(x), std::log(x)), 1.0) << x;
   EXPECT_EQ(Exp(inf), inf);
   EXPECT_EQ(Exp(-inf), T(0));
   EXPECT_TRUE(std::isnan(Exp(nan)));
