@@ -168,6 +168,35 @@ TEST(HenckyLanesTest, PlasticineLanesAreTheOneParticleReturnMapping) {
   EXPECT_GT(elastic, 1000);
 }
 
+// A Jp that cannot be (0 or negative, as a corrupted state might hold) gives a non-finite F in
+// the lanes as in sand::ReturnMapping (std::log's NaN), so the substep still stops with a fault
+// instead of going on with made-up numbers; its neighbours are untouched.
+TEST(HenckyLanesTest, SandLanesTurnAnImpossibleJpIntoANonFiniteF) {
+  const Material m = Sand(30, 0);
+  const sand::Cone one{m.Mu(), m.Lambda(), m.SandAlpha(), m.SandTipStrain()};
+  Batch in;
+  sand::ConeLanes<kN> cone;
+  Real jp[kN];
+  for (int b = 0; b < kN; ++b) {
+    in.Set(b, Mat3::Identity() * Real(0.98));
+    cone.Set(b, one);
+    jp[b] = b == 3 ? Real(-1) : b == 4 ? Real(0) : Real(1);
+  }
+  Lanes f = in.f, tau;
+  sand::ReturnMappings(cone, in.u, in.sigma, in.v, &f, jp, &tau);
+  for (int b = 0; b < kN; ++b) {
+    SCOPED_TRACE(b);
+    const bool impossible = b == 3 || b == 4;
+    EXPECT_EQ(Lane(f, b).allFinite(), !impossible);
+    if (!impossible) continue;
+    Mat3 f_one = Lane(in.f, b);
+    Real jp_one = b == 3 ? Real(-1) : Real(0);
+    const Vec3 sigma(in.sigma[0][b], in.sigma[1][b], in.sigma[2][b]);
+    sand::ReturnMapping(one, Lane(in.u, b), sigma, Lane(in.v, b), &f_one, &jp_one);
+    EXPECT_FALSE(f_one.allFinite());
+  }
+}
+
 // A lane's outputs do not depend on the other lanes: lane 5's inputs in every lane of one
 // batch, and among unrelated inputs in another, give the same bits.
 TEST(HenckyLanesTest, EachLaneIsIndependentOfItsNeighbours) {
