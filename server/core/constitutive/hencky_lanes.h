@@ -6,6 +6,8 @@
 // a lane's result never depends on the other lanes. Loops run over all N lanes.
 #pragma once
 
+#include <cmath>
+
 #include "core/constitutive/corotated_lanes.h"
 #include "core/constitutive/hencky.h"
 #include "core/lane_math.h"
@@ -31,6 +33,14 @@ inline void StrainLanes(const Real (&sigma)[3][N], Real (&eps)[3][N], int (&clam
   }
 }
 
+// The trace of a principal strain e, its deviatoric part e_hat = e - tr(e) / 3 and |e_hat|
+// (one lane; the split both return mappings project with).
+inline Real Deviator(const Real (&e)[3], Real* trace, Real (&e_hat)[3]) {
+  *trace = (e[0] + e[1]) + e[2];
+  for (int a = 0; a < 3; ++a) e_hat[a] = e[a] - *trace / 3;
+  return std::sqrt((e_hat[0] * e_hat[0] + e_hat[1] * e_hat[1]) + e_hat[2] * e_hat[2]);
+}
+
 // f = U diag(exp(eps)) V^T in lanes where update[b] (DeformationFromStrain); others keep f.
 template <int N>
 inline void DeformationsFromStrains(const Mat3Lanes<N>& u, const Real (&eps)[3][N], const Mat3Lanes<N>& v,
@@ -51,8 +61,9 @@ template <int N>
 inline void KirchhoffStresses(const Mat3Lanes<N>& u, const Real (&eps)[3][N], const Real (&mu)[N],
                               const Real (&lambda)[N], Mat3Lanes<N>* tau) {
   for (int b = 0; b < N; ++b) {
-    const Real trace = lambda[b] * ((eps[0][b] + eps[1][b]) + eps[2][b]);
-    const Real t[3] = {2 * mu[b] * eps[0][b] + trace, 2 * mu[b] * eps[1][b] + trace, 2 * mu[b] * eps[2][b] + trace};
+    const Real volumetric = lambda[b] * ((eps[0][b] + eps[1][b]) + eps[2][b]);
+    const Real t[3] = {2 * mu[b] * eps[0][b] + volumetric, 2 * mu[b] * eps[1][b] + volumetric,
+                       2 * mu[b] * eps[2][b] + volumetric};
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         tau->e[r][c][b] = (u.e[r][0][b] * t[0]) * u.e[c][0][b] + (u.e[r][1][b] * t[1]) * u.e[c][1][b] +

@@ -29,10 +29,9 @@ inline void ReturnMappings(const YieldLanes<N>& y, const hencky::Mat3Lanes<N>& u
   hencky::StrainLanes(sigma, eps, clamped);
   for (int b = 0; b < N; ++b) {
     const Real a = jp[b] - 1;
-    const Real trace = (eps[0][b] + eps[1][b]) + eps[2][b];
-    Real e_hat[3];
-    for (int c = 0; c < 3; ++c) e_hat[c] = eps[c][b] - trace / 3;
-    const Real norm = std::sqrt((e_hat[0] * e_hat[0] + e_hat[1] * e_hat[1]) + e_hat[2] * e_hat[2]);
+    const Real e[3] = {eps[0][b], eps[1][b], eps[2][b]};
+    Real trace, e_hat[3];
+    const Real norm = hencky::Deviator(e, &trace, e_hat);
     const Real excess = 2 * y.mu[b] * norm - sqrt_two_thirds * (y.stress[b] + y.hardening[b] * a);
     const bool yielded = excess > 0;
     const Real delta_gamma = excess / (2 * y.mu[b] + Real(2) / 3 * y.hardening[b]);

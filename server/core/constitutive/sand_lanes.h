@@ -3,8 +3,6 @@
 // cases as selects, each lane the arithmetic of sand::ReturnMapping.
 #pragma once
 
-#include <cmath>
-
 #include "core/constitutive/hencky_lanes.h"
 #include "core/constitutive/sand.h"
 
@@ -36,11 +34,9 @@ inline void ReturnMappings(const ConeLanes<N>& k, const hencky::Mat3Lanes<N>& u,
       eps[a][b] = corrected_eps;
       e[a] = corrected_eps - k.tip[b];
     }
-    const Real trace = (e[0] + e[1]) + e[2];
+    Real trace, e_hat[3];
+    const Real norm = hencky::Deviator(e, &trace, e_hat);
     const bool tip = trace >= 0;  // case II
-    Real e_hat[3];
-    for (int a = 0; a < 3; ++a) e_hat[a] = e[a] - trace / 3;
-    const Real norm = std::sqrt((e_hat[0] * e_hat[0] + e_hat[1] * e_hat[1]) + e_hat[2] * e_hat[2]);
     const Real delta_gamma = norm + (3 * k.lambda[b] + 2 * k.mu[b]) / (2 * k.mu[b]) * k.alpha[b] * trace;
     const bool shear = !tip && !(delta_gamma <= 0 || norm <= 0);  // case III (else I)
     const Real scale = delta_gamma / norm;                        // used in case III only
