@@ -158,14 +158,22 @@ TEST(FlowTest, StalledSubscriberCannotPushMemoryOverTheBudget) {
   EXPECT_LE(sampler.max(), options.frame_memory);
   EXPECT_GT(sampler.max(), options.frame_memory / 2);
   // The subscriber got a run of frames from 0 (those in flight when it stalled), then the
-  // first one the budget had evicted answered OUT_OF_RANGE naming the oldest still held.
+  // first one the budget had evicted answered OUT_OF_RANGE naming the oldest still held then:
+  // past the missing frame and, since eviction only moves forward, at most the oldest held at
+  // the end. Usually the run is a few frames and the refusal comes once the session is done
+  // (the oldest named is the last one); on a busy machine the stream may ask earlier, even
+  // for frame 0 (its handler woke only after 8 more frames had evicted it), and the
+  // answer is the same in kind.
   EXPECT_EQ(status.error_code(), grpc::StatusCode::OUT_OF_RANGE) << test::Describe(status);
-  ASSERT_FALSE(frames.empty());
   for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(frames[k].header.index(), std::int64_t(k));
-  const std::string oldest = std::to_string(done.oldest_frame());
-  EXPECT_THAT(status.error_message(),
-              HasSubstr("frame " + std::to_string(frames.size()) +
-                        " is no longer held; the oldest frame held is " + oldest));
+  std::smatch named;
+  const std::string message = status.error_message();
+  ASSERT_TRUE(std::regex_search(message, named,
+                                std::regex("frame ([0-9]+) is no longer held; the oldest frame held is ([0-9]+)")))
+      << message;
+  EXPECT_EQ(std::stoll(named[1]), std::int64_t(frames.size()));
+  EXPECT_GT(std::stoll(named[2]), std::int64_t(frames.size()));
+  EXPECT_LE(std::stoll(named[2]), done.oldest_frame());
   // Asking again from the oldest frame held gets the rest.
   std::vector<ReceivedFrame> rest;
   ASSERT_TRUE(client.Stream(test::StreamRequest(id, done.oldest_frame()), &rest).ok());
@@ -176,7 +184,8 @@ TEST(FlowTest, StalledSubscriberCannotPushMemoryOverTheBudget) {
   v1::GetFrameResponse got;
   const grpc::Status evicted = client.GetFrame(r, &got);
   EXPECT_EQ(evicted.error_code(), grpc::StatusCode::OUT_OF_RANGE);
-  EXPECT_THAT(evicted.error_message(), HasSubstr("the oldest frame held is " + oldest));
+  EXPECT_THAT(evicted.error_message(),
+              HasSubstr("the oldest frame held is " + std::to_string(done.oldest_frame())));
 }
 
 TEST(FlowTest, EvictionIsAcrossSessionsWithinOneBudget) {
