@@ -34,6 +34,9 @@ constexpr std::uint64_t kGridBytesPerBlock =
 constexpr std::uint64_t kFieldBytesPerBlock =
     (kFieldBlockNodes + (kFieldBlockWidth + 2) * (kFieldBlockWidth + 2) * (kFieldBlockWidth + 2)) *
     sizeof(float);
+// Bytes per block of a particle kernel's coarse field beyond that: SplatInOrder's z-copies
+// (in_order_splat.cc: 8 copies of 10 x 11 rows of 4 floats) where its blocks are dense.
+constexpr std::uint64_t kZCopyBytesPerBlock = kFieldBlockWidth * (kFieldBlockWidth + 2) * (kFieldBlockWidth + 3) * 4 * sizeof(float);
 // Frame bytes per particle: float32 positions; + velocities, + uint16 material / object ids.
 constexpr std::uint64_t kFramePositionBytes = 3 * sizeof(float);
 
@@ -170,11 +173,12 @@ Status EstimateScene(const v1::Scene& scene, const std::vector<TriMesh>& meshes,
       }
       if (particle_kernel && e.spacing > 0) {
         const double a = radius * e.spacing;
-        Vec3i table;
-        for (int k = 0; k < 3; ++k) table(k) = int(std::ceil(grid.extent()(k) / a / kFieldBlockWidth)) + 3;
-        const std::uint64_t coarse = std::min(BlocksOver(e.bounds, a, kFieldBlockWidth, table),
-                                              std::uint64_t(table.prod()));
-        kernel_bytes += coarse * kFieldBytesPerBlock + std::uint64_t(table.prod()) * sizeof(std::int32_t);
+        Vec3i coarse_table;
+        for (int k = 0; k < 3; ++k) coarse_table(k) = int(std::ceil(grid.extent()(k) / a / kFieldBlockWidth)) + 3;
+        const std::uint64_t coarse = std::min(BlocksOver(e.bounds, a, kFieldBlockWidth, coarse_table),
+                                              std::uint64_t(coarse_table.prod()));
+        kernel_bytes += coarse * (kFieldBytesPerBlock + kZCopyBytesPerBlock) +
+                        std::uint64_t(coarse_table.prod()) * sizeof(std::int32_t);
         bounds.min().array() -= 3.5 * a;
         bounds.max().array() += 3.5 * a;
       }

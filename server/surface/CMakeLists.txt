@@ -5,6 +5,7 @@ add_library(mpm_surface
   density_field.cc
   ellipsoid_splat.cc
   field_resample.cc
+  in_order_splat.cc
   marching_cubes.cc
   mc_tables.cc
   mesh_measure.cc
@@ -12,3 +13,6 @@ add_library(mpm_surface
   taubin.cc
 )
 target_link_libraries(mpm_surface PUBLIC mpm_core PRIVATE mpm_options)
+# in_order_splat.cc's inlined helpers return 32-byte rows; GCC's note that such returns change
+# the ABI without AVX does not apply to inlined code.
+set_source_files_properties(in_order_splat.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)

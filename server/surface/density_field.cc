@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "surface/field_scatter.h"
 #include "surface/hot_kernel.h"
 #include "surface/slabs.h"
 #include "surface/thread_offsets.h"
@@ -15,12 +16,8 @@ namespace mpm {
 namespace {
 
 constexpr int kW = kFieldBlockWidth;
-constexpr int kL = kFieldBlockWidth + 2;  // scatter buffer width: block + 2-node overhang
-// One float of padding: the 4-wide row update of the last row reads and adds 0 one past it.
-constexpr int kScatterNodes = kL * kL * kL + 1;
-constexpr std::size_t kMinParallelParticles = 16384;  // fewer: one thread
-// SplatInOrder: particles per interrupt check of its pass over the particles.
-constexpr std::size_t kInterruptSlabParticles = std::size_t(1) << 18;
+constexpr int kL = kFieldScatterWidth;
+constexpr int kScatterNodes = kFieldScatterNodes;
 
 // Contiguous share of [0, n) of thread t out of nt; the same split in every pass.
 inline void Chunk(std::size_t n, int t, int nt, std::size_t* begin, std::size_t* end) {
@@ -39,26 +36,6 @@ inline void AddRows(const float* src, int ni, int nj, float* sum) {
     }
 }
 
-// A DensityField's map from positions to internal grid coordinates and block keys.
-struct GridMap {
-  Real inv_h;
-  Vec3 max_grid;
-  int shift;
-  Vec3i blocks;
-  float AxisCoord(Real x, int a) const {
-    return static_cast<float>(std::clamp(x * inv_h, Real(0), max_grid(a)) + shift);
-  }
-  std::array<float, 3> Coord(const Vec3& x) const { return {AxisCoord(x(0), 0), AxisCoord(x(1), 1), AxisCoord(x(2), 2)}; }
-  std::uint32_t KeyOfBlock(const Vec3i& b) const {
-    return static_cast<std::uint32_t>((std::int64_t(b(0)) * blocks(1) + b(1)) * blocks(2) + b(2));
-  }
-  // Key of the block holding g's stencil base (truncation is the floor: g >= shift >= 0.5).
-  std::uint32_t KeyOf(const std::array<float, 3>& g, Vec3i* block) const {
-    for (int a = 0; a < 3; ++a) (*block)(a) = static_cast<int>(g[a] - 0.5f) >> kFieldBlockBits;
-    return KeyOfBlock(*block);
-  }
-};
-
 // The quadratic B-spline weights of nodes base, base + 1, base + 2 along one axis at internal
 // grid coordinate g; returns base.
 inline int AxisWeights(float g, float* w0, float* w1, float* w2) {
@@ -68,26 +45,6 @@ inline int AxisWeights(float g, float* w0, float* w1, float* w2) {
   *w1 = 0.75f - (f - 1) * (f - 1);
   *w2 = 0.5f * (f - 0.5f) * (f - 0.5f);
   return base;
-}
-
-// Adds the 27 weights w[0][a] * w[1][b] * w[2][c] of a particle with stencil base lb (nodes in
-// its block's scatter buffer `buf`) there; returns the +x / +y / +z neighbour bits its stencil
-// reaches (bit 2: x).
-inline int AddStencil(const float (&w)[3][3], const int (&lb)[3], float* buf) {
-  float* row0 = buf + (lb[0] * kL + lb[1]) * kL + lb[2];
-  // 4-wide row updates (the 4th weight is 0; rows and the buffer have room for it). wz is a
-  // vector built in registers: stored as floats and loaded as a vector it stalls the load.
-  using Float4 = float __attribute__((vector_size(16)));
-  const Float4 wz = {w[2][0], w[2][1], w[2][2], 0.f};
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      float* row = row0 + (a * kL + b) * kL;
-      Float4 v;
-      std::memcpy(&v, row, sizeof v);
-      v += (w[0][a] * w[1][b]) * wz;
-      std::memcpy(row, &v, sizeof v);
-    }
-  return ((lb[0] >= kW - 2) << 2) | ((lb[1] >= kW - 2) << 1) | (lb[2] >= kW - 2);
 }
 
 // Adds the weights of the particle at internal grid coordinate xyz, whose stencil base lies in
@@ -106,63 +63,6 @@ MPM_SURFACE_KERNEL int SplatBlock(const std::array<float, 3>* g, std::uint32_t c
   int reach = 0;
   for (std::uint32_t i = 0; i < count; ++i) reach |= SplatParticle(g[i], origin, buf);
   return reach;
-}
-
-// SplatInOrder's pass over particles [first, last) on thread t of nt: each particle whose
-// block key k has k % nt == t is splatted into that block's buffer in `pool` (allocated and
-// zeroed on first touch: its index goes to slot[k], k to `seen`, its reach bits to `reach`).
-MPM_SURFACE_KERNEL void SplatOwned(const GridMap& map, std::span<const Vec3> positions,
-                                   std::span<const std::uint32_t> indices, std::size_t first,
-                                   std::size_t last, int t, int nt, std::int32_t* slot,
-                                   std::vector<float>* pool, std::vector<std::uint8_t>* reach,
-                                   std::vector<std::uint32_t>* seen) {
-  const bool all = indices.empty();
-  // Batches of kBatch particles: coordinates and weights in loops the compiler vectorises (the
-  // same arithmetic as SplatParticle), then one particle at a time into its buffer.
-  constexpr int kBatch = 16;
-  alignas(32) Real p[3][kBatch];
-  alignas(32) float w[3][3][kBatch];
-  alignas(32) int base[3][kBatch], finite[kBatch];
-  for (std::size_t i0 = first; i0 < last; i0 += kBatch) {
-    const int nb = static_cast<int>(std::min<std::size_t>(kBatch, last - i0));
-    for (int b = 0; b < kBatch; ++b) {
-      const std::size_t i = i0 + std::min(b, nb - 1);
-      const Vec3& x = positions[all ? i : indices[i]];
-      for (int a = 0; a < 3; ++a) p[a][b] = x(a);
-    }
-    for (int b = 0; b < kBatch; ++b)
-      finite[b] = std::isfinite(p[0][b]) & std::isfinite(p[1][b]) & std::isfinite(p[2][b]);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < kBatch; ++b) {
-        // map.Coord, with non-finite coordinates (skipped below) replaced by 0.
-        const float g = map.AxisCoord(finite[b] ? p[a][b] : Real(0), a);
-        base[a][b] = AxisWeights(g, &w[a][0][b], &w[a][1][b], &w[a][2][b]);
-      }
-    for (int b = 0; b < nb; ++b) {
-      if (!finite[b]) continue;
-      const Vec3i block(base[0][b] >> kFieldBlockBits, base[1][b] >> kFieldBlockBits,
-                        base[2][b] >> kFieldBlockBits);
-      const std::uint32_t key = map.KeyOfBlock(block);
-      if (nt > 1 && int(key % std::uint32_t(nt)) != t) continue;
-      std::int32_t& s = slot[key];
-      if (s < 0) {
-        s = static_cast<std::int32_t>(reach->size());
-        seen->push_back(key);
-        reach->push_back(0);
-        pool->resize(pool->size() + kScatterNodes, 0.f);
-      }
-      const float pw[3][3] = {{w[0][0][b], w[0][1][b], w[0][2][b]},
-                              {w[1][0][b], w[1][1][b], w[1][2][b]},
-                              {w[2][0][b], w[2][1][b], w[2][2][b]}};
-      const int lb[3] = {base[0][b] & (kW - 1), base[1][b] & (kW - 1), base[2][b] & (kW - 1)};
-      const std::uint8_t bits =
-          static_cast<std::uint8_t>(AddStencil(pw, lb, pool->data() + std::size_t(s) * kScatterNodes));
-      // Written only when it changes (rarely): the threads' small reach arrays may share a
-      // cache line, and a write per particle would make the other thread's line bounce.
-      std::uint8_t& r = (*reach)[s];
-      if ((r | bits) != r) r |= bits;
-    }
-  }
 }
 
 // Sums into `out` (kFieldBlockNodes) the parts of the scatter buffers src[nb] (nullptr: none)
@@ -218,12 +118,12 @@ void DensityField::ConfigureCellSize(const Vec3& extent, Real cell_size, int rea
 }
 
 DensityField::Float3 DensityField::GridCoord(const Vec3& x) const {
-  return GridMap{inv_h_, max_grid_, node_shift_, blocks_}.Coord(x);
+  return FieldGridMap{inv_h_, max_grid_, node_shift_, blocks_}.Coord(x);
 }
 
 std::uint32_t DensityField::KeyOf(const Float3& g) const {
   Vec3i block;
-  return GridMap{inv_h_, max_grid_, node_shift_, blocks_}.KeyOf(g, &block);
+  return FieldGridMap{inv_h_, max_grid_, node_shift_, blocks_}.KeyOf(g, &block);
 }
 
 float DensityField::NodeValue(const Vec3i& node) const {
@@ -253,7 +153,7 @@ bool DensityField::Splat(std::span<const Vec3> positions, std::span<const std::u
   bool stopped[2] = {false, false};  // per slabbed pass: the interrupt answered true
 
   // Few particles run on one thread: waking a team costs more than it saves there.
-#pragma omp parallel if (n >= kMinParallelParticles)
+#pragma omp parallel if (n >= kFieldMinParallelParticles)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     std::size_t begin, end;
@@ -376,69 +276,6 @@ void DensityField::SumParticleBlocks(int num_pblocks, const CancelFn& cancelled,
     SumBlock(src, scale, values_.data() + std::size_t(slot) * kFieldBlockNodes, &block_min_[slot],
              &block_max_[slot]);
   });
-}
-
-bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const std::uint32_t> indices,
-                                const CancelFn& cancelled, float scale) {
-  for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
-  coords_.clear();
-  sources_.clear();
-  const std::size_t n = indices.empty() ? positions.size() : indices.size();
-  const int max_threads = omp_get_max_threads();
-  new_keys_.resize(max_threads);
-  pools_.resize(max_threads);
-  pool_reach_.resize(max_threads);
-  const GridMap map{inv_h_, max_grid_, node_shift_, blocks_};
-  int num_pblocks = 0;
-  bool stopped[2] = {false, false};  // per pass: the interrupt answered true
-#pragma omp parallel if (n >= kMinParallelParticles)
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    new_keys_[t].clear();
-    pools_[t].clear();
-    pool_reach_[t].clear();
-    // Every thread reads every particle and splats those of the blocks it owns (key % nt), in
-    // particle order: each buffer sums its particles in the order Splat's stable sort gives.
-    const std::size_t run = cancelled ? kInterruptSlabParticles : std::max<std::size_t>(n, 1);
-    for (std::size_t first = 0; first < n; first += run) {
-      if (cancelled) {
-#pragma omp single
-        stopped[0] = cancelled();
-        if (stopped[0]) break;
-      }
-      SplatOwned(map, positions, indices, first, std::min(n, first + run), t, nt, slot_of_key_.data(),
-                 &pools_[t], &pool_reach_[t], &new_keys_[t]);
-      // Every thread has read stopped[0] before the next check writes it.
-      if (cancelled) {
-#pragma omp barrier
-      }
-    }
-#pragma omp barrier
-    // Particle blocks in key order, their buffers in their owners' pools.
-#pragma omp single
-    if (!stopped[0]) {
-      num_pblocks = SortedParticleBlocks(nt);
-      buffers_.resize(num_pblocks);
-      reach_.resize(num_pblocks);
-      for (int pb = 0; pb < num_pblocks; ++pb) {
-        const std::int64_t key = Key(coords_[pb]);
-        const int owner = static_cast<int>(key % nt);
-        std::int32_t& slot = slot_of_key_[key];
-        buffers_[pb] = pools_[owner].data() + std::size_t(slot) * kScatterNodes;
-        reach_[pb] = pool_reach_[owner][slot];
-        slot = pb;
-      }
-    }
-    if (!stopped[0]) SumParticleBlocks(num_pblocks, cancelled, &stopped[1], scale);
-  }
-  if (!stopped[0] && !stopped[1]) return true;
-  // Interrupted: no partial field (blocks touched before the stop are in new_keys_).
-  for (const Vec3i& b : coords_) slot_of_key_[Key(b)] = -1;
-  for (const std::vector<std::uint32_t>& keys : new_keys_)
-    for (std::uint32_t key : keys) slot_of_key_[key] = -1;
-  coords_.clear();
-  sources_.clear();
-  return false;
 }
 
 }  // namespace mpm

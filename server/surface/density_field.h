@@ -59,10 +59,14 @@ class DensityField {
   bool Splat(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {},
              const CancelFn& cancelled = nullptr, float scale = 1);
 
-  // The same field as Splat, bitwise, without binning: every thread reads every particle and
-  // splats those whose block it owns, in particle order, into that block's buffer. Cheaper
-  // where particles are many per block (a coarse kernel grid). `cancelled` is asked before each
-  // run of 2^18 particles and each slab of blocks of the sum pass.
+  // The same field as Splat without binning (in_order_splat.cc): every thread reads every
+  // particle and splats those whose block it owns, in particle order, into that block's
+  // buffer. Splat's blocks and, where its particles are fewer than 768 per block (counted on a
+  // sample), Splat's values bitwise; with more, into buffers split by the stencil's first z
+  // node (about 14% faster a particle there, 14 KB more a block), summed in a fixed order:
+  // Splat's values up to float rounding. Bitwise identical for any thread count either way.
+  // Cheaper than Splat where particles are many per block (a coarse kernel grid). `cancelled`
+  // is asked before each run of 2^18 particles and each slab of blocks of the sum pass.
   bool SplatInOrder(std::span<const Vec3> positions, std::span<const std::uint32_t> indices = {},
                     const CancelFn& cancelled = nullptr, float scale = 1);
 
@@ -153,9 +157,14 @@ class DensityField {
   std::vector<std::uint8_t> reach_;        // per particle block: +x, +y, +z neighbours reached
   std::vector<float> scatter_;             // (W + 2)^3 per particle block
   std::vector<const float*> buffers_;      // per particle block: its scatter buffer
-  // SplatInOrder: per thread, the scatter buffers and reach bits of the blocks it owns.
+  // SplatInOrder (in_order_splat.cc): per thread, the blocks it owns: their z-copies (zero
+  // between calls) and how many it used, their scatter buffers, and their reach bits and
+  // z-copies used; the keys its sample marked.
+  std::vector<std::vector<float>> zcopies_;
+  std::vector<int> zcopies_used_;
   std::vector<std::vector<float>> pools_;
-  std::vector<std::vector<std::uint8_t>> pool_reach_;
+  std::vector<std::vector<std::uint16_t>> pool_reach_;
+  std::vector<std::uint32_t> sampled_keys_;
 };
 
 }  // namespace mpm

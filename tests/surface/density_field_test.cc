@@ -110,31 +110,63 @@ TEST(DensityFieldTest, BitwiseIdenticalForAnyThreadCountAndReuse) {
   }
 }
 
-// SplatInOrder (no binning, each block's particles in particle order) is Splat, bitwise, with
-// indices, clamped and non-finite positions, a scale, any thread count and reused buffers.
-TEST(DensityFieldTest, SplatInOrderIsSplatBitwise) {
-  std::vector<Vec3> x = RandomPositions(40000, -0.05, 1.05, 11);
-  x[5] = Vec3(std::numeric_limits<Real>::quiet_NaN(), 0.5, 0.5);
-  std::vector<std::uint32_t> idx;
-  for (std::uint32_t i = 0; i < x.size(); i += 3) idx.push_back(i);
+// SplatInOrder (no binning, each block's particles in particle order) gives Splat's blocks in
+// Splat's order and, where blocks hold few particles, Splat's values bitwise; where they hold
+// many (z-copies), another summation order: the direct sum in double within Splat's own
+// accuracy (MatchesDirectSumAndIsZeroElsewhere), not Splat's bits. Both with
+// indices, clamped and non-finite positions and a scale, and bitwise the same field for any
+// thread count and with reused buffers.
+TEST(DensityFieldTest, SplatInOrderIsSplatAndTheSameForAnyThreadCount) {
   const int saved = omp_get_max_threads();
-  for (bool subset : {false, true}) {
-    DensityField sorted, in_order;
-    sorted.Configure(Vec3(1, 1, 1), 48);
-    in_order.Configure(Vec3(1, 1, 1), 48);
-    const std::span<const std::uint32_t> ids = subset ? std::span<const std::uint32_t>(idx) : std::span<const std::uint32_t>();
-    omp_set_num_threads(1);
-    sorted.Splat(x, ids, nullptr, 0.3f);
-    for (int threads : {2, 1, 3}) {
-      omp_set_num_threads(threads);
-      in_order.SplatInOrder(RandomPositions(700, 0.2, 0.4, 12));  // another field first
-      in_order.SplatInOrder(x, ids, nullptr, 0.3f);
-      ASSERT_EQ(sorted.num_blocks(), in_order.num_blocks());
+  for (bool dense : {false, true}) {
+    // Sparse: about 190 particles per block; dense: about 7,500.
+    std::vector<Vec3> x = dense ? RandomPositions(60000, 0.3, 0.7, 14) : RandomPositions(40000, -0.05, 1.05, 11);
+    const int resolution = dense ? 16 : 48;
+    x[5] = Vec3(std::numeric_limits<Real>::quiet_NaN(), 0.5, 0.5);
+    std::vector<std::uint32_t> idx;
+    for (std::uint32_t i = 0; i < x.size(); i += 3) idx.push_back(i);
+    for (bool subset : {false, true}) {
+      DensityField sorted, first, in_order;
+      sorted.Configure(Vec3(1, 1, 1), resolution);
+      first.Configure(Vec3(1, 1, 1), resolution);
+      in_order.Configure(Vec3(1, 1, 1), resolution);
+      const std::span<const std::uint32_t> ids = subset ? std::span<const std::uint32_t>(idx) : std::span<const std::uint32_t>();
+      omp_set_num_threads(1);
+      sorted.Splat(x, ids, nullptr, 0.3f);
+      first.SplatInOrder(x, ids, nullptr, 0.3f);
+      ASSERT_EQ(sorted.num_blocks(), first.num_blocks());
+      double worst = 0;
       for (int s = 0; s < sorted.num_blocks(); ++s) {
-        ASSERT_EQ(sorted.block_coord(s), in_order.block_coord(s));
-        ASSERT_EQ(sorted.block_max(s), in_order.block_max(s));
-        for (int n = 0; n < kFieldBlockNodes; ++n)
-          ASSERT_EQ(sorted.block_values(s)[n], in_order.block_values(s)[n]) << threads << " threads";
+        ASSERT_EQ(sorted.block_coord(s), first.block_coord(s));
+        for (int n = 0; n < kFieldBlockNodes; ++n) {
+          const float a = sorted.block_values(s)[n], b = first.block_values(s)[n];
+          if (!dense) {
+            ASSERT_EQ(b, a) << "block " << s << " node " << n;
+          }
+          worst = std::max(worst, std::abs(double(b) - a));
+        }
+      }
+      if (dense) {
+        EXPECT_GT(worst, 0) << "the dense field did not go through the z-copies";
+        std::vector<Vec3> chosen;
+        for (std::size_t i = 0; i < x.size(); ++i)
+          if ((!subset || i % 3 == 0) && x[i].allFinite()) chosen.push_back(x[i]);
+        for (const auto& [node, rho] : Reference(chosen, first.cell_size()))
+          ASSERT_NEAR(first.NodeValue({std::get<0>(node), std::get<1>(node), std::get<2>(node)}), 0.3 * rho,
+                      2e-5 * (1 + 0.3 * rho));
+      }
+      for (int threads : {2, 1, 3}) {
+        omp_set_num_threads(threads);
+        in_order.SplatInOrder(RandomPositions(700, 0.2, 0.4, 12));  // another field first
+        in_order.SplatInOrder(x, ids, nullptr, 0.3f);
+        ASSERT_EQ(first.num_blocks(), in_order.num_blocks());
+        for (int s = 0; s < first.num_blocks(); ++s) {
+          ASSERT_EQ(first.block_coord(s), in_order.block_coord(s));
+          ASSERT_EQ(first.block_max(s), in_order.block_max(s));
+          ASSERT_EQ(first.block_min(s), in_order.block_min(s));
+          for (int n = 0; n < kFieldBlockNodes; ++n)
+            ASSERT_EQ(first.block_values(s)[n], in_order.block_values(s)[n]) << threads << " threads";
+        }
       }
     }
   }
@@ -158,9 +190,17 @@ TEST(DensityFieldTest, SplatInOrderChecksTheSameForAnyThreadCountAndStops) {
     EXPECT_FALSE(field.SplatInOrder(x, {}, [&] { return ++seen == 2; }));
     EXPECT_EQ(field.num_blocks(), 0);
     EXPECT_EQ(seen, 2);
-    // And the field is whole again afterwards.
+    // And the field is whole again afterwards: bitwise a fresh field's (nothing of the
+    // stopped pass is left in the buffers).
     ASSERT_TRUE(field.SplatInOrder(x));
-    EXPECT_GT(field.num_blocks(), 0);
+    DensityField fresh;
+    fresh.Configure(Vec3(1, 1, 1), 32);
+    ASSERT_TRUE(fresh.SplatInOrder(x));
+    ASSERT_GT(field.num_blocks(), 0);
+    ASSERT_EQ(field.num_blocks(), fresh.num_blocks());
+    for (int s = 0; s < field.num_blocks(); ++s)
+      for (int n = 0; n < kFieldBlockNodes; ++n)
+        ASSERT_EQ(field.block_values(s)[n], fresh.block_values(s)[n]) << threads << " threads";
   }
   omp_set_num_threads(saved);
   EXPECT_EQ(calls[0], calls[1]);
