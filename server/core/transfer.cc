@@ -43,8 +43,12 @@ constexpr int kLocal = kScatterWidth;
 // A particle adds its 3 x 3 stencil rows as 9 whole aligned rows of 4 nodes, always at the
 // same addresses for the same k, so store-to-load forwarding holds from one particle to the
 // next; FlushBlock adds the four shifted copies up, in the order k = 0, 1, 2, 3.
+// Also ScatterBlock's per-particle node terms of a batch of kScatterBatch (B, Di, Dj there:
+// 4-node rows whose node 3 is never written), zeroed once with the buffer, not per block.
+constexpr int kScatterBatch = 16;
 struct LocalBuffer {
   alignas(64) Real rows[kBlockWidth][kLocal][kLocal][4 * kBlockWidth];
+  alignas(64) Real terms[kScatterBatch][3][4 * kBlockWidth] = {};
 };
 // G2P's gathered velocities, unpadded, plus one node: a particle's loads are 4-node rows
 // from its stencil's first node, and the last row's 4th node is past the array.
@@ -139,7 +143,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   // In batches: F, plasticity and the affine matrices, then the stencils and node lanes,
   // then the scatter; short loops whose iterations the core overlaps (one particle's whole
   // chain is too long for its window).
-  constexpr int kBatch = 16;
+  constexpr int kBatch = kScatterBatch;
   Mat3 affine[kBatch];
   alignas(64) Real grid_x[3][kBatch];
   alignas(64) StencilBatch<kBatch> st;
@@ -155,7 +159,7 @@ MPM_HOT_KERNEL void ScatterBlock(const Model& model, Real dt, const SparseGrid::
   alignas(64) Real sand_jp[kBatch], clay_jp[kBatch];
   alignas(64) corotated::Mat3Lanes<kBatch> sand_f, sand_tau, clay_f, clay_tau;
   // Per particle B, Di, Dj below: 4-node rows, node 3 always zero.
-  alignas(64) Real terms[kBatch][3][4 * kBlockWidth] = {};
+  auto& terms = local.terms;
   for (std::uint32_t o0 = pb.begin; o0 < pb.end; o0 += kBatch) {
     const int nbatch = static_cast<int>(std::min<std::uint32_t>(kBatch, pb.end - o0));
     // Affine momentum matrix in grid units: (m C + stress term) dx, applied to (i - fx).
