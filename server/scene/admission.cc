@@ -35,8 +35,8 @@ constexpr std::uint64_t kFieldBytesPerBlock =
     (kFieldBlockNodes + (kFieldBlockWidth + 2) * (kFieldBlockWidth + 2) * (kFieldBlockWidth + 2)) *
     sizeof(float);
 // Bytes per block of a particle kernel's coarse field beyond that: SplatInOrder's z-copies
-// (in_order_splat.cc: 8 copies of 10 x 11 rows of 4 floats) where its blocks are dense.
-constexpr std::uint64_t kZCopyBytesPerBlock = kFieldBlockWidth * (kFieldBlockWidth + 2) * (kFieldBlockWidth + 3) * 4 * sizeof(float);
+// where its blocks are dense.
+constexpr std::uint64_t kZCopyBytesPerBlock = kFieldZCopyFloats * sizeof(float);
 // Frame bytes per particle: float32 positions; + velocities, + uint16 material / object ids.
 constexpr std::uint64_t kFramePositionBytes = 3 * sizeof(float);
 

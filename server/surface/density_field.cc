@@ -36,17 +36,6 @@ inline void AddRows(const float* src, int ni, int nj, float* sum) {
     }
 }
 
-// The quadratic B-spline weights of nodes base, base + 1, base + 2 along one axis at internal
-// grid coordinate g; returns base.
-inline int AxisWeights(float g, float* w0, float* w1, float* w2) {
-  const int base = static_cast<int>(g - 0.5f);
-  const float f = g - static_cast<float>(base);  // in [0.5, 1.5)
-  *w0 = 0.5f * (1.5f - f) * (1.5f - f);
-  *w1 = 0.75f - (f - 1) * (f - 1);
-  *w2 = 0.5f * (f - 0.5f) * (f - 0.5f);
-  return base;
-}
-
 // Adds the weights of the particle at internal grid coordinate xyz, whose stencil base lies in
 // the block starting at node `origin`, into that block's scatter buffer; returns its reach bits.
 inline int SplatParticle(const std::array<float, 3>& xyz, const Vec3i& origin, float* buf) {

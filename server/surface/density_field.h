@@ -29,6 +29,10 @@ inline constexpr int kFieldBlockBits = 3;
 inline constexpr int kFieldBlockWidth = 1 << kFieldBlockBits;  // nodes per block edge (W)
 inline constexpr int kFieldBlockNodes = kFieldBlockWidth * kFieldBlockWidth * kFieldBlockWidth;
 
+// Floats of SplatInOrder's z-copies of one block that holds many particles (in_order_splat.cc:
+// W copies of (W + 2) x (W + 3) rows of 4 floats), beyond its scatter buffer.
+inline constexpr int kFieldZCopyFloats = kFieldBlockWidth * (kFieldBlockWidth + 2) * (kFieldBlockWidth + 3) * 4;
+
 // Index of node (i, j, k), each in [0, W), inside a block; z runs fastest.
 inline constexpr int FieldNodeInBlock(int i, int j, int k) {
   return (i * kFieldBlockWidth + j) * kFieldBlockWidth + k;
@@ -158,10 +162,9 @@ class DensityField {
   std::vector<float> scatter_;             // (W + 2)^3 per particle block
   std::vector<const float*> buffers_;      // per particle block: its scatter buffer
   // SplatInOrder (in_order_splat.cc): per thread, the blocks it owns: their z-copies (zero
-  // between calls) and how many it used, their scatter buffers, and their reach bits and
-  // z-copies used; the keys its sample marked.
+  // between calls), their scatter buffers, and their reach bits and z-copies used (one entry
+  // per block); the keys its sample marked.
   std::vector<std::vector<float>> zcopies_;
-  std::vector<int> zcopies_used_;
   std::vector<std::vector<float>> pools_;
   std::vector<std::vector<std::uint16_t>> pool_reach_;
   std::vector<std::uint32_t> sampled_keys_;

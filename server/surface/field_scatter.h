@@ -42,6 +42,17 @@ struct FieldGridMap {
   }
 };
 
+// The quadratic B-spline weights of nodes base, base + 1, base + 2 along one axis at internal
+// grid coordinate g; returns base.
+inline int AxisWeights(float g, float* w0, float* w1, float* w2) {
+  const int base = static_cast<int>(g - 0.5f);
+  const float f = g - static_cast<float>(base);  // in [0.5, 1.5)
+  *w0 = 0.5f * (1.5f - f) * (1.5f - f);
+  *w1 = 0.75f - (f - 1) * (f - 1);
+  *w2 = 0.5f * (f - 0.5f) * (f - 0.5f);
+  return base;
+}
+
 // Adds the 27 weights w[0][a] * w[1][b] * w[2][c] of a particle with stencil base lb (nodes in
 // its block's scatter buffer `buf`) there; returns the +x / +y / +z neighbour bits its stencil
 // reaches (bit 2: x).

@@ -33,6 +33,7 @@ constexpr std::size_t kInterruptSlabParticles = std::size_t(1) << 18;
 constexpr int kCopyRows = kL + 1;
 constexpr int kCopyFloats = kL * kCopyRows * 4;
 constexpr int kZCopyFloats = kW * kCopyFloats;
+static_assert(kZCopyFloats == kFieldZCopyFloats);
 // A block's bits in SplatOwned's `reach`: 0..2 the neighbours reached (bit 2: +x), from
 // kCopyBit on the z-copies used (bit kCopyBit + k: copy k).
 constexpr int kCopyBit = 8;
@@ -59,15 +60,15 @@ using Float8 = float __attribute__((vector_size(32)));
 
 // The pass over particles [first, last) on thread t of nt: each particle whose block key k has
 // k % nt == t is added into that block's z-copies (kZCopies) or scatter buffer in `buffers` (a
-// block's first particle takes the next of *used blocks there, zeroed, its key goes to `seen`
-// and its index to slot[k]); `reach` gets each block's bits: the +x / +y / +z neighbours its
-// stencils reach and the z-copies used (kCopyBit).
+// block's first particle takes the next block there, zeroed, its key goes to `seen` and its
+// index to slot[k]); `reach`, one entry per block, gets each block's bits: the +x / +y / +z
+// neighbours its stencils reach and the z-copies used (kCopyBit).
 template <bool kZCopies>
 MPM_SURFACE_KERNEL void SplatOwned(const FieldGridMap& map, std::span<const Vec3> positions,
                                    std::span<const std::uint32_t> indices, std::size_t first,
                                    std::size_t last, int t, int nt, std::int32_t* slot,
-                                   std::vector<float>* buffers, int* used,
-                                   std::vector<std::uint16_t>* reach, std::vector<std::uint32_t>* seen) {
+                                   std::vector<float>* buffers, std::vector<std::uint16_t>* reach,
+                                   std::vector<std::uint32_t>* seen) {
   const bool all = indices.empty();
   const std::uint32_t by = static_cast<std::uint32_t>(map.blocks(1));
   const std::uint32_t bz = static_cast<std::uint32_t>(map.blocks(2));
@@ -87,28 +88,22 @@ MPM_SURFACE_KERNEL void SplatOwned(const FieldGridMap& map, std::span<const Vec3
     }
     for (int b = 0; b < kBatch; ++b)
       finite[b] = std::isfinite(p[0][b]) & std::isfinite(p[1][b]) & std::isfinite(p[2][b]);
+    // Stencil bases and offsets; the weights along x (z-copies), or along every axis.
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < kBatch; ++b) {
         // map.Coord, with non-finite coordinates (skipped below) replaced by 0.
         const float g = map.AxisCoord(finite[b] ? p[a][b] : Real(0), a);
-        base[a][b] = static_cast<int>(g - 0.5f);
+        float w0, w1, w2;
+        base[a][b] = AxisWeights(g, &w0, &w1, &w2);
         frac[a][b] = g - static_cast<float>(base[a][b]);  // in [0.5, 1.5)
-      }
-    // Weights along x (z-copies), or along every axis (scatter buffers).
-    for (int a = 0; a < (kZCopies ? 1 : 3); ++a)
-      for (int b = 0; b < kBatch; ++b) {
-        const float f = frac[a][b];
-        w[a][0][b] = 0.5f * (1.5f - f) * (1.5f - f);
-        w[a][1][b] = 0.75f - (f - 1) * (f - 1);
-        w[a][2][b] = 0.5f * (f - 0.5f) * (f - 0.5f);
+        if (a == 0 || !kZCopies) w[a][0][b] = w0, w[a][1][b] = w1, w[a][2][b] = w2;
       }
     for (int b = 0; b < kBatch; ++b) {
       const int m = kW - 1;
       // map.KeyOfBlock in 32 bits (the same key: the table has fewer than 2^32 entries).
       key[b] = (std::uint32_t(base[0][b] >> kFieldBlockBits) * by + std::uint32_t(base[1][b] >> kFieldBlockBits)) * bz +
                std::uint32_t(base[2][b] >> kFieldBlockBits);
-      offset[b] = kZCopies ? (base[2][b] & m) * kCopyFloats + ((base[0][b] & m) * kCopyRows + (base[1][b] & m)) * 4
-                           : ((base[0][b] & m) * kL + (base[1][b] & m)) * kL + (base[2][b] & m);
+      if (kZCopies) offset[b] = (base[2][b] & m) * kCopyFloats + ((base[0][b] & m) * kCopyRows + (base[1][b] & m)) * 4;
       bits[b] = ((base[0][b] & m) >= kW - 2) << 2 | ((base[1][b] & m) >= kW - 2) << 1 | ((base[2][b] & m) >= kW - 2) |
                 (kZCopies ? 1 << (kCopyBit + (base[2][b] & m)) : 0);
     }
@@ -118,11 +113,11 @@ MPM_SURFACE_KERNEL void SplatOwned(const FieldGridMap& map, std::span<const Vec3
       if (nt > 1 && int(k % std::uint32_t(nt)) != t) continue;
       std::int32_t& s = slot[k];
       if (s < 0) {
-        s = (*used)++;
+        s = static_cast<std::int32_t>(reach->size());
         seen->push_back(k);
         reach->push_back(0);
         if (kZCopies) {
-          const std::size_t need = std::size_t(*used) * kZCopyFloats;
+          const std::size_t need = reach->size() * kZCopyFloats;
           if (buffers->size() < need) buffers->resize(need, 0.f);
         } else {
           buffers->resize(buffers->size() + kFieldScatterNodes, 0.f);
@@ -216,7 +211,6 @@ bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const
   new_keys_.resize(max_threads);
   pools_.resize(max_threads);
   zcopies_.resize(max_threads);
-  zcopies_used_.assign(max_threads, 0);
   pool_reach_.resize(max_threads);
   const FieldGridMap map{inv_h_, max_grid_, node_shift_, blocks_};
   const bool zcopies = ManyPerBlock(map, positions, indices, n, slot_of_key_.data(), &sampled_keys_);
@@ -237,10 +231,10 @@ bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const
       }
       if (zcopies)
         SplatOwned<true>(map, positions, indices, first, std::min(n, first + run), t, nt, slot_of_key_.data(),
-                         &zcopies_[t], &zcopies_used_[t], &pool_reach_[t], &new_keys_[t]);
+                         &zcopies_[t], &pool_reach_[t], &new_keys_[t]);
       else
         SplatOwned<false>(map, positions, indices, first, std::min(n, first + run), t, nt, slot_of_key_.data(),
-                          &pools_[t], &zcopies_used_[t], &pool_reach_[t], &new_keys_[t]);
+                          &pools_[t], &pool_reach_[t], &new_keys_[t]);
       // Every thread has read stopped[0] before the next check writes it.
       if (cancelled) {
 #pragma omp barrier
@@ -248,11 +242,11 @@ bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const
     }
     // This thread's z-copies into scatter buffers (grown, never shrunk: every node is written).
     if (zcopies && !stopped[0]) {
-      const int used = zcopies_used_[t];
-      if (pools_[t].size() < std::size_t(used) * kFieldScatterNodes) pools_[t].resize(std::size_t(used) * kFieldScatterNodes);
-      for (int s = 0; s < used; ++s)
-        FlattenZCopies(zcopies_[t].data() + std::size_t(s) * kZCopyFloats, pool_reach_[t][s] >> kCopyBit,
-                       pools_[t].data() + std::size_t(s) * kFieldScatterNodes);
+      const std::size_t used = pool_reach_[t].size();
+      if (pools_[t].size() < used * kFieldScatterNodes) pools_[t].resize(used * kFieldScatterNodes);
+      for (std::size_t s = 0; s < used; ++s)
+        FlattenZCopies(zcopies_[t].data() + s * kZCopyFloats, pool_reach_[t][s] >> kCopyBit,
+                       pools_[t].data() + s * kFieldScatterNodes);
     }
 #pragma omp barrier
     // Particle blocks in key order, their buffers in their owners' pools.
@@ -280,7 +274,7 @@ bool DensityField::SplatInOrder(std::span<const Vec3> positions, std::span<const
     for (std::uint32_t key : keys) slot_of_key_[key] = -1;
   for (int t = 0; t < max_threads; ++t)
     if (zcopies && stopped[0])
-      std::fill_n(zcopies_[t].begin(), std::size_t(zcopies_used_[t]) * kZCopyFloats, 0.f);
+      std::fill_n(zcopies_[t].begin(), pool_reach_[t].size() * kZCopyFloats, 0.f);
   coords_.clear();
   sources_.clear();
   return false;
